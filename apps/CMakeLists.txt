@@ -1,0 +1,5 @@
+add_library(slurry_app STATIC common_keys.cpp advect_scene.cpp models.cpp driver.cpp info.cpp)
+target_link_libraries(slurry_app PUBLIC slurry_solvers)
+
+add_executable(slurry main.cpp)
+target_link_libraries(slurry PRIVATE slurry_app CLI11::CLI11)

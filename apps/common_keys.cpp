@@ -1,0 +1,157 @@
+#include "apps/common_keys.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace slurry {
+
+Schema common_schema(const std::vector<std::string>& models) {
+  Schema s;
+  s.choice("scene.model", "", models, "which model the scene runs").required();
+  s.string("scene.title", "", "free text, copied into every output file");
+
+  s.choice("grid.geometry", "cartesian2", {"cartesian2", "cartesian3", "axisymmetric"},
+           "uniform Cartesian 2-D or 3-D, or axisymmetric (x = r, y = z) with a full-annulus metric");
+  s.int_array("grid.n", "", "1", "cells per direction (2 entries in 2-D and axisymmetric, 3 in 3-D)")
+      .range(1, 1 << 16).length(2, 3).required();
+  s.real_array("grid.lo", "", "m", "lower corner of the domain (r >= 0 when axisymmetric)").length(2, 3).required();
+  s.real_array("grid.hi", "", "m", "upper corner of the domain").length(2, 3).required();
+
+  const std::vector<std::string> bc_types = {"periodic", "dirichlet", "neumann", "no_slip",
+                                             "free_slip", "axis", "inflow", "outflow"};
+  for (int f = 0; f < 6; ++f) {
+    const std::string p = std::string("boundary.") + face_name(f);
+    s.choice(p + ".type", "periodic", bc_types,
+             std::string("boundary type on face ") + face_name(f) +
+                 " (see docs/boundaries.md); z faces apply only to 3-D grids");
+    s.real(p + ".value", 0.0, "field unit",
+           "scalar value (dirichlet, inflow) or outward normal gradient (neumann, field unit per m)");
+    s.real_array(p + ".velocity", "[0.0, 0.0, 0.0]", "m/s", "wall velocity (no_slip) or inflow velocity (inflow, dirichlet)")
+        .length(2, 3);
+  }
+
+  s.real("time.t_end", 1.0, "s", "simulated end time").positive();
+  s.real("time.cfl", 0.4, "1",
+         "CFL number for the adaptive step; above the scheme's limit (1 upwind, 0.5 MUSCL) it is unstable")
+      .range(0, 100, true);
+  s.real("time.dt", 0.0, "s", "fixed time step; 0 chooses dt adaptively from time.cfl").non_negative();
+  s.integer("time.max_steps", 1000000000, "1", "stop after this many steps").range(1, 1e18);
+
+  s.real("output.interval", 0.0, "s", "simulated time between snapshots; 0 writes the first and last only")
+      .non_negative();
+  s.string_array("output.fields", "[]", {}, "fields written to snapshots; empty: all the model offers");
+  s.real("output.checkpoint_wall", 300.0, "s", "wall-clock time between checkpoints (one is also written at the end)")
+      .positive();
+  s.real("output.log_interval", 5.0, "s", "wall-clock time between progress lines when not on a terminal")
+      .positive();
+
+  s.real("run.blowup_growth", 1e4, "1",
+         "a field whose magnitude exceeds this multiple of its reference scale is a blow-up")
+      .range(1, 1e300, true);
+  s.integer("run.check_interval", 1, "1", "steps between blow-up checks").range(1, 1e9);
+  return s;
+}
+
+Grid read_grid(Scene& scene, int ghost) {
+  const std::string geom = scene.get_string("grid.geometry");
+  const Geometry g = geom == "cartesian3" ? Geometry::cartesian3
+                     : geom == "axisymmetric" ? Geometry::axisymmetric
+                                              : Geometry::cartesian2;
+  const std::size_t dim = g == Geometry::cartesian3 ? 3 : 2;
+  const auto n = scene.get_int_array("grid.n");
+  const auto lo = scene.get_real_array("grid.lo");
+  const auto hi = scene.get_real_array("grid.hi");
+  bool ok = true;
+  for (const auto& [key, len] : {std::pair<std::string, std::size_t>{"grid.n", n.size()},
+                                 {"grid.lo", lo.size()}, {"grid.hi", hi.size()}})
+    if (len != dim) {
+      scene.error(key, "a " + geom + " grid needs " + std::to_string(dim) + " entries, got " + std::to_string(len));
+      ok = false;
+    }
+  if (!ok) return Grid{};
+  std::array<int, 3> cells{1, 1, 1};
+  std::array<double, 3> l{0, 0, 0}, h{1, 1, 1};
+  for (std::size_t d = 0; d < dim; ++d) {
+    cells[d] = int(n[d]);
+    l[d] = lo[d];
+    h[d] = hi[d];
+    if (!(hi[d] > lo[d])) {
+      scene.error("grid.hi", "upper corner must exceed the lower corner in direction " + std::to_string(d));
+      ok = false;
+    }
+    if (cells[d] < ghost) {
+      scene.error("grid.n", "needs at least " + std::to_string(ghost) + " cells per direction for this scheme");
+      ok = false;
+    }
+  }
+  if (g == Geometry::axisymmetric && lo[0] < 0) {
+    scene.error("grid.lo", "the radius must be >= 0 on an axisymmetric grid");
+    ok = false;
+  }
+  double total = 1;
+  for (std::size_t d = 0; d < dim; ++d) total *= double(cells[d]);
+  if (total > 2.0e9) {
+    scene.error("grid.n", "more than 2e9 cells");
+    ok = false;
+  }
+  if (!ok) return Grid{};
+  return Grid::make(g, cells, l, h, ghost);
+}
+
+BoundarySet read_boundaries(Scene& scene, const Grid& grid) {
+  BoundarySet bc;
+  for (int f = 0; f < 6; ++f) {
+    const std::string p = std::string("boundary.") + face_name(f);
+    const int d = face_dir(f);
+    FaceBc& b = bc.face[f];
+    b.type = *bc_from_name(scene.get_string(p + ".type"));
+    b.value = scene.get_real(p + ".value");
+    const auto v = scene.get_real_array(p + ".velocity");
+    for (std::size_t c = 0; c < v.size() && c < 3; ++c) b.velocity[c] = v[c];
+    if (d >= grid.dim) {
+      // Defaults are fine (a resolved 2-D scene lists them); anything else is a mistake.
+      if (b.type != BcType::periodic || b.value != 0.0 || b.velocity != std::array<double, 3>{0, 0, 0})
+        scene.error(p + ".type", "a " + std::string(geometry_name(grid.geometry)) + " grid has no z faces");
+      b.type = BcType::periodic;
+      continue;
+    }
+    if (b.type == BcType::axis && !(grid.axisymmetric() && f == x_lo && grid.lo[0] == 0.0))
+      scene.error(p + ".type", "'axis' applies only to x_lo (r = 0) of an axisymmetric grid with grid.lo[0] = 0");
+    if (grid.axisymmetric() && f == x_lo && grid.lo[0] == 0.0 && b.type != BcType::axis)
+      scene.error(p + ".type", "x_lo lies on the axis r = 0: its type must be 'axis'");
+    if (grid.axisymmetric() && d == 0 && b.type == BcType::periodic)
+      scene.error(p + ".type", "the radial direction of an axisymmetric grid cannot be periodic");
+  }
+  for (int d = 0; d < grid.dim; ++d) {
+    const bool lo_p = bc.face[2 * d].type == BcType::periodic, hi_p = bc.face[2 * d + 1].type == BcType::periodic;
+    if (lo_p != hi_p)
+      scene.error(std::string("boundary.") + face_name(lo_p ? 2 * d + 1 : 2 * d) + ".type",
+                  std::string("periodic on ") + face_name(lo_p ? 2 * d : 2 * d + 1) +
+                      " needs periodic on the opposite face too");
+  }
+  return bc;
+}
+
+TimeControl read_time(const Scene& scene) {
+  return {scene.get_real("time.t_end"), scene.get_real("time.cfl"), scene.get_real("time.dt"),
+          scene.get_int("time.max_steps")};
+}
+
+OutputControl read_output(Scene& scene, const std::vector<std::string>& available) {
+  OutputControl o{scene.get_real("output.interval"), scene.get_string_array("output.fields"),
+                  scene.get_real("output.checkpoint_wall"), scene.get_real("output.log_interval")};
+  if (o.fields.empty()) o.fields = available;
+  for (const auto& f : o.fields)
+    if (std::find(available.begin(), available.end(), f) == available.end()) {
+      std::string list;
+      for (const auto& a : available) list += (list.empty() ? "" : ", ") + a;
+      scene.error("output.fields", "'" + f + "' is not a field of this scene (it has: " + list + ")");
+    }
+  return o;
+}
+
+RunControl read_run(const Scene& scene) {
+  return {scene.get_real("run.blowup_growth"), scene.get_int("run.check_interval")};
+}
+
+}  // namespace slurry

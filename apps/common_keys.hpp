@@ -1,0 +1,43 @@
+#pragma once
+// The keys every scene shares: [scene], [grid], [boundary], [time], [output], [run]; and the
+// readers that turn them into a Grid, BoundarySet and run controls.
+
+#include <string>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "core/grid.hpp"
+#include "core/scene.hpp"
+
+namespace slurry {
+
+Schema common_schema(const std::vector<std::string>& models);
+
+// Reads [grid]; `ghost` is what the model's stencils need. Records problems on `scene`.
+Grid read_grid(Scene& scene, int ghost);
+// Reads [boundary] for the grid; checks periodic pairs, the axis, and faces a 2-D grid lacks.
+BoundarySet read_boundaries(Scene& scene, const Grid& grid);
+
+struct TimeControl {
+  double t_end;          // [s]
+  double cfl;            // [1]
+  double dt_fixed;       // [s], 0: adaptive
+  long long max_steps;
+};
+TimeControl read_time(const Scene& scene);
+
+struct OutputControl {
+  double interval;              // [s] simulated time between snapshots, 0: first and last only
+  std::vector<std::string> fields;
+  double checkpoint_wall;       // [s] wall time between checkpoints
+  double log_interval;          // [s] wall time between log lines off a terminal
+};
+OutputControl read_output(Scene& scene, const std::vector<std::string>& available);
+
+struct RunControl {
+  double blowup_growth;  // [1]
+  long long check_interval;
+};
+RunControl read_run(const Scene& scene);
+
+}  // namespace slurry

@@ -1,0 +1,255 @@
+#include "apps/driver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "apps/common_keys.hpp"
+#include "core/atomic_file.hpp"
+#include "core/diagnostics.hpp"
+#include "core/parallel.hpp"
+#include "core/progress.hpp"
+#include "core/snapshot.hpp"
+
+namespace slurry {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Installs the SIGINT/SIGTERM handler for the duration of a run.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+std::string snapshot_name(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "snapshot_%06d.h5", index);
+  return buf;
+}
+
+std::string cell_text(const Grid& g, const std::array<int, 3>& c) {
+  std::ostringstream o;
+  o.precision(6);
+  o << "cell (" << c[0] << ", " << c[1];
+  if (g.dim == 3) o << ", " << c[2];
+  o << ") at " << (g.axisymmetric() ? "(r, z)" : g.dim == 3 ? "(x, y, z)" : "(x, y)") << " = ("
+    << g.centre(0, c[0]) << ", " << g.centre(1, c[1]);
+  if (g.dim == 3) o << ", " << g.centre(2, c[2]);
+  o << ") m";
+  return o.str();
+}
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
+  Scene& scene = loaded.scene;
+  Model& model = *loaded.model;
+  const TimeControl& tc = loaded.time;
+  const OutputControl& oc = loaded.output;
+  const RunControl& rc = loaded.run;
+
+  namespace fs = std::filesystem;
+  const fs::path out = opt.out_dir.empty() ? fs::path("results") : fs::path(opt.out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return {exit_failure, 0, 0.0, "cannot create the output folder " + out.string() + ": " + ec.message()};
+
+  FieldStore& store = model.fields();
+  const Grid& grid = store.grid();
+  const std::string scene_text = scene.to_toml();
+  write_text_atomic((out / "scene.toml").string(), scene_text);
+
+  std::FILE* log = opt.quiet ? nullptr : stderr;
+  Progress progress(0.0, tc.t_end, log ? log : stderr, oc.log_interval);
+  auto say = [&](const std::string& line) {
+    if (log) progress.message(line);
+  };
+
+  double t = 0.0;
+  long long step = 0;
+  int next_out = 0;
+  std::vector<XdmfEntry> entries;
+  const std::vector<std::string> state = model.state_fields();
+
+  auto meta = [&](const std::string& kind) {
+    SnapshotMeta m;
+    m.kind = kind;
+    m.model = model.name();
+    m.time = t;
+    m.step = step;
+    m.scene_toml = scene_text;
+    m.ints["next_output"] = next_out;
+    return m;
+  };
+  auto write_checkpoint = [&](const std::string& file) {
+    write_snapshot((out / file).string(), store, state, meta("checkpoint"));
+  };
+  auto write_output = [&]() {
+    const std::string file = snapshot_name(next_out);
+    ++next_out;  // the file records the index of the next snapshot
+    write_snapshot((out / file).string(), store, oc.fields, meta("snapshot"));
+    entries.push_back({file, t, oc.fields});
+    write_xdmf((out / "slurry.xmf").string(), grid, entries);
+  };
+
+  if (!opt.restart.empty()) {
+    const Snapshot s = read_snapshot(opt.restart);
+    if (s.meta.kind != "checkpoint")
+      return {exit_invalid, 0, 0.0, opt.restart + " is a " + s.meta.kind + ", not a checkpoint"};
+    if (s.meta.model != model.name())
+      return {exit_invalid, 0, 0.0, opt.restart + " holds a '" + s.meta.model + "' run, the scene is '" + model.name() + "'"};
+    if (s.grid.n != grid.n || s.grid.geometry != grid.geometry)
+      return {exit_invalid, 0, 0.0, opt.restart + " was written on another grid than the scene's"};
+    for (const auto& f : state) load_field(s, f, store[f]);
+    t = s.meta.time;
+    step = s.meta.step;
+    next_out = int(s.meta.ints.count("next_output") ? s.meta.ints.at("next_output") : 0);
+    for (int k = 0; k < next_out; ++k) {
+      const fs::path f = out / snapshot_name(k);
+      if (!fs::exists(f)) continue;
+      try {
+        const Snapshot old = read_snapshot(f.string());
+        entries.push_back({snapshot_name(k), old.meta.time, oc.fields});
+      } catch (const std::exception&) {
+        // An unreadable old snapshot is left out of the index; the run itself is unaffected.
+      }
+    }
+    say("restarted from " + opt.restart + " at step " + std::to_string(step) + ", t = " + num(t) + " s");
+  } else {
+    model.initialise();
+  }
+
+  {
+    std::ostringstream o;
+    o << model.name() << " on " << geometry_name(grid.geometry) << " " << grid.n[0] << " x " << grid.n[1];
+    if (grid.dim == 3) o << " x " << grid.n[2];
+    o << " (" << grid.cells() << " cells), fields";
+    for (const auto& f : store.names()) o << " " << f;
+    o << " (" << num(double(store.bytes()) / 1048576.0) << " MiB), " << max_threads() << " threads";
+    say(o.str());
+    for (const auto& w : model.warnings()) say("warning: " + w);
+  }
+
+  // Blow-up reference: a field may reach its scale or its initial magnitude, whichever is larger.
+  std::map<std::string, double> reference;
+  for (const auto& f : state) {
+    const FieldHealth h = field_health(store[f].view(), grid);
+    if (!h.finite)
+      return {exit_blowup, step, t, "the initial state of field '" + f + "' is not finite at " + cell_text(grid, h.bad_cell)};
+    reference[f] = std::max(model.reference_scale(f), h.max_abs);
+  }
+
+  if (opt.restart.empty()) write_output();
+  auto output_time = [&](int index) {
+    return oc.interval > 0 ? std::min(index * oc.interval, tc.t_end) : tc.t_end;
+  };
+
+  StopSignals signals;
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  const double t_scale = std::max(1.0, tc.t_end);
+
+  while (t < tc.t_end && step < tc.max_steps) {
+    const double t_target = output_time(next_out);
+    DtLimit lim = model.stable_dt(t);
+    double dt = lim.dt;
+    if (!(dt > 0)) return {exit_blowup, step, t, "no valid time step at t = " + num(t) + " s (" + lim.what + " gives dt = " + num(dt) + ")"};
+    const double remaining = t_target - t;
+    bool landing = false;
+    if (dt >= remaining * (1 - 1e-12) || remaining <= 1e-12 * t_scale) {
+      dt = remaining;
+      landing = true;
+    } else if (2 * dt > remaining && lim.what != "fixed dt") {
+      dt = 0.5 * remaining;  // two equal steps instead of a full one and a sliver
+    }
+
+    model.step(t, dt);
+
+    if ((step + 1) % rc.check_interval == 0 || landing) {
+      for (const auto& [name, cand] : model.candidates()) {
+        const FieldHealth h = field_health(store[cand].view(), grid);
+        const double limit = rc.blowup_growth * reference[name];
+        if (h.finite && h.max_abs <= limit) continue;
+        write_checkpoint("last_good.h5");
+        std::ostringstream why;
+        why << "blow-up at step " << step + 1 << ", t = " << num(t + dt) << " s (dt = " << num(dt)
+            << " s, " << lim.what << "): field '" << name << "' ";
+        if (!h.finite)
+          why << "is not finite at " << cell_text(grid, h.bad_cell);
+        else
+          why << "reached |" << name << "| = " << num(h.max_abs) << " at " << cell_text(grid, h.max_cell)
+              << ", more than run.blowup_growth = " << num(rc.blowup_growth) << " times its scale "
+              << num(reference[name]);
+        why << "; the last good state (step " << step << ", t = " << num(t) << " s) is in "
+            << (out / "last_good.h5").string();
+        if (log) progress.message("error: " + why.str());
+        return {exit_blowup, step, t, why.str()};
+      }
+    }
+    model.commit();
+    t = landing ? t_target : t + dt;
+    ++step;
+    if (log) progress.update(step, t, dt, lim.what);
+
+    if (landing && std::fabs(t - output_time(next_out)) <= 1e-12 * t_scale) write_output();
+
+    if (g_stop_signal) {
+      write_checkpoint("checkpoint.h5");
+      const std::string why = std::string(g_stop_signal == SIGINT ? "interrupted" : "terminated") +
+                              " at step " + std::to_string(step) + ", t = " + num(t) + " s; resume with --restart " +
+                              (out / "checkpoint.h5").string();
+      say(why);
+      return {exit_interrupted, step, t, why};
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint).count() >= oc.checkpoint_wall) {
+      write_checkpoint("checkpoint.h5");
+      last_checkpoint = now;
+    }
+  }
+
+  write_checkpoint("checkpoint.h5");
+  if (t < tc.t_end) say("stopped at time.max_steps = " + std::to_string(tc.max_steps) + ", t = " + num(t) + " s");
+  const auto results = model.results(t);
+  if (!results.empty()) {
+    std::ostringstream csv;
+    csv.precision(17);
+    csv << "name,value,unit\n";
+    for (const auto& r : results) {
+      csv << r.name << "," << r.value << "," << r.unit << "\n";
+      say(r.name + " = " + num(r.value) + (r.unit == "1" ? "" : " " + r.unit));
+    }
+    write_text_atomic((out / "summary.csv").string(), csv.str());
+  }
+  if (log) progress.finish(step, t);
+  return {exit_ok, step, t, ""};
+}
+
+}  // namespace slurry

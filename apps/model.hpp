@@ -1,0 +1,51 @@
+#pragma once
+// What the run driver needs from a scene's model. A model owns its fields (only those its
+// scene switches on), advances them into candidate buffers, and commits them once the driver has
+// checked that they are healthy. Virtual calls happen here, once per step, never in a kernel.
+
+#include <map>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/field.hpp"
+
+namespace slurry {
+
+struct DtLimit {
+  double dt;          // [s]
+  std::string what;   // which limit binds, for the log ("advective CFL 0.4")
+};
+
+class Model {
+ public:
+  virtual ~Model() = default;
+  virtual std::string name() const = 0;
+  virtual FieldStore& fields() = 0;
+  // Fields a snapshot may hold (output.fields chooses among them).
+  virtual std::vector<std::string> output_fields() const = 0;
+  // The state that a checkpoint must hold to restart bit for bit.
+  virtual std::vector<std::string> state_fields() const = 0;
+  virtual void initialise() = 0;
+  virtual DtLimit stable_dt(double t) = 0;
+  // Advances the state from t to t + dt into candidate buffers.
+  virtual void step(double t, double dt) = 0;
+  // (state field, its candidate) pairs, checked by the driver before commit().
+  virtual std::vector<std::pair<std::string, std::string>> candidates() const = 0;
+  virtual void commit() = 0;
+  // A magnitude the field may legitimately reach (its unit); blow-up means growth far past it.
+  virtual double reference_scale(const std::string& field) const = 0;
+  // Warnings about the set-up (e.g. a CFL number past the scheme's limit), logged before a run.
+  virtual std::vector<std::string> warnings() const { return {}; }
+  // Model-specific results at the end of a run (errors against an exact solution, ...), as
+  // (name, value, unit) rows; the driver logs them and writes summary.csv.
+  struct Result {
+    std::string name;
+    double value;
+    std::string unit;
+  };
+  virtual std::vector<Result> results(double /*t*/) { return {}; }
+};
+
+}  // namespace slurry

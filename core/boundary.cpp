@@ -1,0 +1,116 @@
+#include "core/boundary.hpp"
+
+#include "core/parallel.hpp"
+
+namespace slurry {
+
+const char* face_name(int face) {
+  static const char* names[6] = {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"};
+  return names[face];
+}
+
+const char* bc_name(BcType t) {
+  switch (t) {
+    case BcType::periodic: return "periodic";
+    case BcType::dirichlet: return "dirichlet";
+    case BcType::neumann: return "neumann";
+    case BcType::no_slip: return "no_slip";
+    case BcType::free_slip: return "free_slip";
+    case BcType::axis: return "axis";
+    case BcType::inflow: return "inflow";
+    case BcType::outflow: return "outflow";
+  }
+  return "?";
+}
+
+std::optional<BcType> bc_from_name(const std::string& s) {
+  for (BcType t : {BcType::periodic, BcType::dirichlet, BcType::neumann, BcType::no_slip,
+                   BcType::free_slip, BcType::axis, BcType::inflow, BcType::outflow})
+    if (s == bc_name(t)) return t;
+  return std::nullopt;
+}
+
+namespace {
+
+enum class GhostRule { copy_periodic, odd, even };
+
+struct Rule {
+  GhostRule rule;
+  double value;  // Dirichlet value (odd) or outward gradient (even)
+};
+
+Rule rule_for(const FaceBc& b, int dir, FieldRole role) {
+  const bool vel = role != FieldRole::scalar;
+  const int comp = role == FieldRole::velocity_x ? 0
+                   : role == FieldRole::velocity_y ? 1
+                   : role == FieldRole::velocity_z ? 2
+                                                   : -1;
+  const bool normal = comp == dir;
+  const double vd = comp >= 0 ? b.velocity[comp] : (role == FieldRole::swirl ? b.velocity[2] : 0.0);
+  switch (b.type) {
+    case BcType::periodic: return {GhostRule::copy_periodic, 0.0};
+    case BcType::dirichlet:
+    case BcType::inflow: return vel ? Rule{GhostRule::odd, vd} : Rule{GhostRule::odd, b.value};
+    case BcType::neumann: return {GhostRule::even, b.value};
+    case BcType::no_slip:
+      if (!vel) return {GhostRule::even, 0.0};
+      return {GhostRule::odd, normal ? 0.0 : vd};
+    case BcType::free_slip:
+      if (!vel) return {GhostRule::even, 0.0};
+      return normal ? Rule{GhostRule::odd, 0.0} : Rule{GhostRule::even, 0.0};
+    case BcType::axis:
+      if (!vel) return {GhostRule::even, 0.0};
+      if (normal || role == FieldRole::swirl) return {GhostRule::odd, 0.0};
+      return {GhostRule::even, 0.0};
+    case BcType::outflow: return {GhostRule::even, 0.0};
+  }
+  return {GhostRule::even, 0.0};
+}
+
+// Fill the ghosts of one face for all cells of the transverse box `span` (which includes the
+// ghosts of directions already filled, so edges and corners come out right).
+void fill_face(View f, const Grid& grid, int face, Rule r, Box span) {
+  const int d = face_dir(face);
+  const bool high = face_is_high(face);
+  const int n = grid.n[d], G = grid.ghost_in(d);
+  const double h = grid.h[d];
+  span.lo[d] = 0;
+  span.hi[d] = 1;
+  parallel_for("fill_face", span, [=](int i, int j, int k) {
+    std::array<int, 3> c{i, j, k};
+    for (int m = 1; m <= G; ++m) {
+      std::array<int, 3> ghost = c, src = c;
+      ghost[d] = high ? n - 1 + m : -m;
+      if (r.rule == GhostRule::copy_periodic) {
+        src[d] = high ? m - 1 : n - m;
+        f(ghost[0], ghost[1], ghost[2]) = f(src[0], src[1], src[2]);
+      } else {
+        src[d] = high ? n - m : m - 1;
+        const double u = f(src[0], src[1], src[2]);
+        f(ghost[0], ghost[1], ghost[2]) =
+            r.rule == GhostRule::odd ? 2.0 * r.value - u : u + (2 * m - 1) * h * r.value;
+      }
+    }
+  });
+}
+
+}  // namespace
+
+void fill_ghosts(View f, const Grid& grid, const BoundarySet& bc, FieldRole role) {
+  Box span;
+  for (int d = 0; d < 3; ++d) {
+    span.lo[d] = 0;
+    span.hi[d] = grid.n[d];
+  }
+  for (int d = 0; d < grid.dim; ++d) {
+    for (int side = 0; side < 2; ++side) {
+      const int face = 2 * d + side;
+      fill_face(f, grid, face, rule_for(bc.face[face], d, role), span);
+    }
+    // Later directions fill across the ghosts of this one: edges and corners.
+    span.lo[d] = -grid.ghost_in(d);
+    span.hi[d] = grid.n[d] + grid.ghost_in(d);
+  }
+}
+
+}  // namespace slurry

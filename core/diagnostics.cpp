@@ -1,0 +1,61 @@
+#include "core/diagnostics.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "core/parallel.hpp"
+
+namespace slurry {
+
+namespace {
+// Reduction state: the lowest linear index of a non-finite value, and the max |value| with the
+// lowest linear index among ties, so the result does not depend on the order of combination.
+struct HealthAcc {
+  long long bad = std::numeric_limits<long long>::max();
+  double max_abs = -1.0;
+  long long max_at = std::numeric_limits<long long>::max();
+};
+}  // namespace
+
+FieldHealth field_health(ConstView f, const Grid& g) {
+  const int nx = g.n[0], ny = g.n[1];
+  Box box;
+  box.hi = g.n;
+  const HealthAcc acc = parallel_reduce(
+      "field_health", box, HealthAcc{},
+      [](HealthAcc a, HealthAcc b) {
+        HealthAcc r;
+        r.bad = std::min(a.bad, b.bad);
+        if (a.max_abs > b.max_abs || (a.max_abs == b.max_abs && a.max_at < b.max_at)) {
+          r.max_abs = a.max_abs;
+          r.max_at = a.max_at;
+        } else {
+          r.max_abs = b.max_abs;
+          r.max_at = b.max_at;
+        }
+        return r;
+      },
+      [=](int i, int j, int k) {
+        const double v = f(i, j, k);
+        const long long at = i + (long long)nx * (j + (long long)ny * k);
+        HealthAcc a;
+        if (!std::isfinite(v)) a.bad = at;
+        else { a.max_abs = std::fabs(v); a.max_at = at; }
+        return a;
+      });
+  FieldHealth h;
+  auto unflatten = [&](long long at) {
+    return std::array<int, 3>{int(at % nx), int((at / nx) % ny), int(at / ((long long)nx * ny))};
+  };
+  if (acc.bad != std::numeric_limits<long long>::max()) {
+    h.finite = false;
+    h.bad_cell = unflatten(acc.bad);
+  }
+  if (acc.max_abs >= 0) {
+    h.max_abs = acc.max_abs;
+    h.max_cell = unflatten(acc.max_at);
+  }
+  return h;
+}
+
+}  // namespace slurry

@@ -1,0 +1,22 @@
+#pragma once
+// Field health for blow-up detection (DESIGN §7): one fused pass finds the first non-finite cell
+// and the largest magnitude with its cell.
+
+#include <array>
+#include <string>
+
+#include "core/field.hpp"
+#include "core/grid.hpp"
+
+namespace slurry {
+
+struct FieldHealth {
+  bool finite = true;
+  std::array<int, 3> bad_cell{-1, -1, -1};   // first non-finite cell in row order
+  double max_abs = 0.0;
+  std::array<int, 3> max_cell{0, 0, 0};
+};
+
+FieldHealth field_health(ConstView f, const Grid& grid);
+
+}  // namespace slurry

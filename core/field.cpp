@@ -1,0 +1,39 @@
+#include "core/field.hpp"
+
+#include <stdexcept>
+
+namespace slurry {
+
+Field& FieldStore::add(const std::string& name, const std::string& unit) {
+  auto [it, inserted] = fields_.try_emplace(name, name, unit, grid_);
+  if (!inserted) throw std::logic_error("field '" + name + "' added twice");
+  return it->second;
+}
+
+Field& FieldStore::operator[](const std::string& name) {
+  auto it = fields_.find(name);
+  if (it == fields_.end()) throw std::out_of_range("no field '" + name + "' is switched on");
+  return it->second;
+}
+
+const Field& FieldStore::operator[](const std::string& name) const {
+  auto it = fields_.find(name);
+  if (it == fields_.end()) throw std::out_of_range("no field '" + name + "' is switched on");
+  return it->second;
+}
+
+void FieldStore::swap(const std::string& a, const std::string& b) { (*this)[a].swap_data((*this)[b]); }
+
+std::vector<std::string> FieldStore::names() const {
+  std::vector<std::string> out;
+  for (const auto& [name, f] : fields_) out.push_back(name);
+  return out;
+}
+
+std::size_t FieldStore::bytes() const {
+  std::size_t b = 0;
+  for (const auto& [name, f] : fields_) b += f.storage().size() * sizeof(double);
+  return b;
+}
+
+}  // namespace slurry

@@ -1,0 +1,291 @@
+#include "core/snapshot.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/atomic_file.hpp"
+#include "core/version.hpp"
+
+namespace slurry {
+
+namespace {
+
+// Owns one HDF5 identifier; closes it with the matching function.
+class H5Id {
+ public:
+  H5Id(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw std::runtime_error("HDF5: cannot " + what);
+  }
+  ~H5Id() { if (id_ >= 0) close_(id_); }
+  H5Id(const H5Id&) = delete;
+  H5Id& operator=(const H5Id&) = delete;
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("HDF5: cannot " + what);
+}
+
+void silence_hdf5() {
+  static bool done = false;
+  if (!done) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    done = true;
+  }
+}
+
+void attr_string(hid_t obj, const char* name, const std::string& value) {
+  H5Id type(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
+  check(H5Tset_size(type, value.empty() ? 1 : value.size()), "size string type");
+  check(H5Tset_strpad(type, H5T_STR_NULLPAD), "pad string type");
+  H5Id space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar space");
+  H5Id a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+         std::string("create attribute ") + name);
+  const std::string v = value.empty() ? std::string(1, '\0') : value;
+  check(H5Awrite(a, type, v.data()), std::string("write attribute ") + name);
+}
+
+template <class T>
+void attr_array(hid_t obj, const char* name, hid_t type, const T* v, hsize_t n) {
+  H5Id space(n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose, "create space");
+  H5Id a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+         std::string("create attribute ") + name);
+  check(H5Awrite(a, type, v), std::string("write attribute ") + name);
+}
+
+bool has_attr(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
+
+std::string read_attr_string(hid_t obj, const char* name) {
+  if (!has_attr(obj, name)) throw std::runtime_error(std::string("attribute '") + name + "' is missing");
+  H5Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  H5Id type(H5Aget_type(a), H5Tclose, "get attribute type");
+  if (H5Tget_class(type) != H5T_STRING)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
+  if (H5Tis_variable_str(type) > 0) throw std::runtime_error(std::string("attribute '") + name + "' is a variable-length string");
+  const std::size_t size = H5Tget_size(type);
+  std::string s(size, '\0');
+  H5Id mem(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
+  check(H5Tset_size(mem, size), "size string type");
+  check(H5Tset_strpad(mem, H5T_STR_NULLPAD), "pad string type");
+  check(H5Aread(a, mem, s.data()), std::string("read attribute ") + name);
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+template <class T>
+std::vector<T> read_attr_array(hid_t obj, const char* name, hid_t memtype) {
+  if (!has_attr(obj, name)) throw std::runtime_error(std::string("attribute '") + name + "' is missing");
+  H5Id a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  H5Id space(H5Aget_space(a), H5Sclose, "get attribute space");
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n <= 0 || n > 64) throw std::runtime_error(std::string("attribute '") + name + "' has a bad size");
+  std::vector<T> v(static_cast<std::size_t>(n));
+  check(H5Aread(a, memtype, v.data()), std::string("read attribute ") + name);
+  return v;
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                   const double* data) {
+  H5Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose, "create space");
+  H5Id d(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+         H5Dclose, "create dataset " + name);
+  check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
+}
+
+}  // namespace
+
+void write_snapshot(const std::string& path, const FieldStore& store,
+                    const std::vector<std::string>& names, const SnapshotMeta& meta) {
+  silence_hdf5();
+  const Grid& g = store.grid();
+  const std::string tmp = temporary_name(path);
+  {
+    H5Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+              "create " + tmp);
+    attr_string(file, "kind", meta.kind);
+    attr_string(file, "model", meta.model);
+    attr_array(file, "time", H5T_NATIVE_DOUBLE, &meta.time, 1);
+    attr_array(file, "step", H5T_NATIVE_LLONG, &meta.step, 1);
+    attr_string(file, "time_unit", "s");
+    attr_string(file, "length_unit", "m");
+    attr_string(file, "geometry", geometry_name(g.geometry));
+    attr_array(file, "n", H5T_NATIVE_INT, g.n.data(), 3);
+    attr_array(file, "lo", H5T_NATIVE_DOUBLE, g.lo.data(), 3);
+    attr_array(file, "hi", H5T_NATIVE_DOUBLE, g.hi.data(), 3);
+    attr_array(file, "ghost", H5T_NATIVE_INT, &g.ghost, 1);
+    attr_string(file, "scene", meta.scene_toml);
+    attr_string(file, "slurry_version", slurry_version);
+    for (const auto& [k, v] : meta.reals) attr_array(file, ("real_" + k).c_str(), H5T_NATIVE_DOUBLE, &v, 1);
+    for (const auto& [k, v] : meta.ints) attr_array(file, ("int_" + k).c_str(), H5T_NATIVE_LLONG, &v, 1);
+
+    H5Id grid(H5Gcreate2(file, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create /grid");
+    static const char* axis[3] = {"x", "y", "z"};
+    for (int d = 0; d < g.dim; ++d) {
+      std::vector<double> c(std::size_t(g.n[d]));
+      for (int i = 0; i < g.n[d]; ++i) c[std::size_t(i)] = g.centre(d, i);
+      write_dataset(grid, axis[d], {hsize_t(g.n[d])}, c.data());
+    }
+
+    H5Id fields(H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                "create /fields");
+    std::vector<hsize_t> dims;
+    if (g.dim == 3) dims.push_back(hsize_t(g.n[2]));
+    dims.push_back(hsize_t(g.n[1]));
+    dims.push_back(hsize_t(g.n[0]));
+    std::vector<double> buf(g.cells());
+    for (const auto& name : names) {
+      const Field& f = store[name];
+      const ConstView v = f.view();
+      std::size_t idx = 0;
+      for (int k = 0; k < g.n[2]; ++k)
+        for (int j = 0; j < g.n[1]; ++j)
+          for (int i = 0; i < g.n[0]; ++i) buf[idx++] = v(i, j, k);
+      write_dataset(fields, name, dims, buf.data());
+      H5Id d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
+      attr_string(d, "unit", f.unit());
+    }
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + tmp);
+  }
+  commit_file(tmp, path);
+}
+
+namespace {
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
+  static_cast<std::vector<std::string>*>(out)->push_back(name);
+  return 0;
+}
+herr_t collect_attr(hid_t, const char* name, const H5A_info_t*, void* out) {
+  static_cast<std::vector<std::string>*>(out)->push_back(name);
+  return 0;
+}
+}  // namespace
+
+Snapshot read_snapshot(const std::string& path) {
+  silence_hdf5();
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw std::runtime_error(path + ": not an HDF5 file (or cannot be read)");
+  Snapshot s;
+  try {
+    H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open " + path);
+    s.meta.kind = read_attr_string(file, "kind");
+    s.meta.model = read_attr_string(file, "model");
+    s.meta.time = read_attr_array<double>(file, "time", H5T_NATIVE_DOUBLE).at(0);
+    s.meta.step = read_attr_array<long long>(file, "step", H5T_NATIVE_LLONG).at(0);
+    s.meta.scene_toml = read_attr_string(file, "scene");
+    const std::string geom = read_attr_string(file, "geometry");
+    Geometry gm = geom == "cartesian3" ? Geometry::cartesian3
+                  : geom == "axisymmetric" ? Geometry::axisymmetric
+                  : geom == "cartesian2" ? Geometry::cartesian2
+                                         : throw std::runtime_error("unknown geometry '" + geom + "'");
+    auto n = read_attr_array<int>(file, "n", H5T_NATIVE_INT);
+    auto lo = read_attr_array<double>(file, "lo", H5T_NATIVE_DOUBLE);
+    auto hi = read_attr_array<double>(file, "hi", H5T_NATIVE_DOUBLE);
+    const int ghost = read_attr_array<int>(file, "ghost", H5T_NATIVE_INT).at(0);
+    if (n.size() != 3 || lo.size() != 3 || hi.size() != 3) throw std::runtime_error("grid attributes have the wrong size");
+    for (int d = 0; d < 3; ++d)
+      if (n[d] < 1 || n[d] > (1 << 20)) throw std::runtime_error("grid attribute n is out of range");
+    s.grid = Grid::make(gm, {n[0], n[1], n[2]}, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, ghost);
+
+    // Model counters.
+    std::vector<std::string> attrs;
+    check(H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &attrs), "list attributes");
+    for (const auto& nm : attrs) {
+      if (nm.rfind("real_", 0) == 0)
+        s.meta.reals[nm.substr(5)] = read_attr_array<double>(file, nm.c_str(), H5T_NATIVE_DOUBLE).at(0);
+      else if (nm.rfind("int_", 0) == 0)
+        s.meta.ints[nm.substr(4)] = read_attr_array<long long>(file, nm.c_str(), H5T_NATIVE_LLONG).at(0);
+    }
+
+    H5Id fields(H5Gopen2(file, "fields", H5P_DEFAULT), H5Gclose, "open /fields");
+    std::vector<std::string> names;
+    check(H5Literate(fields, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_name, &names), "list /fields");
+    for (const auto& name : names) {
+      H5Id d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
+      H5Id space(H5Dget_space(d), H5Sclose, "get dataset space");
+      const int rank = H5Sget_simple_extent_ndims(space);
+      if (rank < 1 || rank > 3) throw std::runtime_error("dataset " + name + " has rank " + std::to_string(rank));
+      hsize_t dims[3] = {0, 0, 0};
+      H5Sget_simple_extent_dims(space, dims, nullptr);
+      SnapshotField f;
+      std::size_t count = 1;
+      for (int r = 0; r < rank; ++r) {
+        f.shape.push_back(std::size_t(dims[r]));
+        count *= std::size_t(dims[r]);
+      }
+      if (count != s.grid.cells()) throw std::runtime_error("dataset " + name + " does not match the grid");
+      f.values.resize(count);
+      check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, f.values.data()), "read dataset " + name);
+      if (has_attr(d, "unit")) f.unit = read_attr_string(d, "unit");
+      s.fields[name] = std::move(f);
+    }
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  return s;
+}
+
+void load_field(const Snapshot& s, const std::string& name, Field& into) {
+  auto it = s.fields.find(name);
+  if (it == s.fields.end()) throw std::runtime_error("the file holds no field '" + name + "'");
+  const Extents& e = into.extents();
+  if (std::size_t(e.n[0]) * e.n[1] * e.n[2] != it->second.values.size() || e.n != s.grid.n)
+    throw std::runtime_error("field '" + name + "' in the file does not match the scene's grid");
+  View v = into.view();
+  std::size_t idx = 0;
+  for (int k = 0; k < e.n[2]; ++k)
+    for (int j = 0; j < e.n[1]; ++j)
+      for (int i = 0; i < e.n[0]; ++i) v(i, j, k) = it->second.values[idx++];
+}
+
+void write_xdmf(const std::string& path, const Grid& g, const std::vector<XdmfEntry>& entries) {
+  // CoRectMesh: uniform spacing, cell-centred attributes. XDMF lists dimensions slowest first
+  // (z y x) and counts nodes in the topology. An axisymmetric grid is shown as its (r, z) plane.
+  const bool three = g.dim == 3;
+  std::ostringstream cells, nodes, origin, spacing;
+  cells.precision(17);
+  origin.precision(17);
+  spacing.precision(17);
+  if (three) {
+    cells << g.n[2] << " ";
+    nodes << g.n[2] + 1 << " ";
+    origin << g.lo[2] << " ";
+    spacing << g.h[2] << " ";
+  }
+  cells << g.n[1] << " " << g.n[0];
+  nodes << g.n[1] + 1 << " " << g.n[0] + 1;
+  origin << g.lo[1] << " " << g.lo[0];
+  spacing << g.h[1] << " " << g.h[0];
+  const int rank = three ? 3 : 2;
+
+  std::ostringstream o;
+  o.precision(17);
+  o << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+    << "<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"slurry\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& e : entries) {
+    o << "   <Grid Name=\"t=" << e.time << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << e.time << "\"/>\n"
+      << "    <Topology TopologyType=\"" << rank << "DCoRectMesh\" Dimensions=\"" << nodes.str() << "\"/>\n"
+      << "    <Geometry GeometryType=\"" << (three ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY") << "\">\n"
+      << "     <DataItem Format=\"XML\" Dimensions=\"" << rank << "\">" << origin.str() << "</DataItem>\n"
+      << "     <DataItem Format=\"XML\" Dimensions=\"" << rank << "\">" << spacing.str() << "</DataItem>\n"
+      << "    </Geometry>\n";
+    for (const auto& f : e.fields)
+      o << "    <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+        << "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\""
+        << cells.str() << "\">" << e.h5_file << ":/fields/" << f << "</DataItem>\n"
+        << "    </Attribute>\n";
+    o << "   </Grid>\n";
+  }
+  o << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text_atomic(path, o.str());
+}
+
+}  // namespace slurry

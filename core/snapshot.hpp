@@ -1,0 +1,61 @@
+#pragma once
+// HDF5 snapshots and checkpoints, and the XDMF index that lets ParaView open them.
+//
+// File layout (one file per output time):
+//   /                     attributes: kind ("snapshot" | "checkpoint"), model, time [s], step,
+//                         time_unit, geometry, n, lo, hi [m], ghost, scene (resolved TOML),
+//                         slurry_version, and any model counters (real_* / int_*)
+//   /grid/x, /grid/y[, /grid/z]   cell-centre coordinates [m]
+//   /fields/NAME          interior values, shape (ny, nx) or (nz, ny, nx), attribute "unit"
+// Fields are stored in double precision, so a checkpoint restarts bit for bit.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/field.hpp"
+#include "core/grid.hpp"
+
+namespace slurry {
+
+struct SnapshotMeta {
+  std::string kind = "snapshot";
+  std::string model;
+  double time = 0.0;        // [s]
+  long long step = 0;
+  std::string scene_toml;
+  std::map<std::string, double> reals;      // model or driver state needed to restart
+  std::map<std::string, long long> ints;
+};
+
+// Writes the named fields of `store` to `path` (temporary name, then rename).
+void write_snapshot(const std::string& path, const FieldStore& store,
+                    const std::vector<std::string>& names, const SnapshotMeta& meta);
+
+struct SnapshotField {
+  std::string unit;
+  std::vector<std::size_t> shape;  // (ny, nx) or (nz, ny, nx)
+  std::vector<double> values;      // x fastest
+};
+
+struct Snapshot {
+  SnapshotMeta meta;
+  Grid grid;
+  std::map<std::string, SnapshotField> fields;
+};
+
+// Reads a file written by write_snapshot; throws std::runtime_error naming what is wrong.
+Snapshot read_snapshot(const std::string& path);
+// Copies a snapshot field into the interior of a field of the same grid (throws on mismatch).
+void load_field(const Snapshot& s, const std::string& name, Field& into);
+
+struct XdmfEntry {
+  std::string h5_file;              // relative to the .xmf file
+  double time;
+  std::vector<std::string> fields;
+};
+
+// The XDMF (v3) temporal collection over all snapshots so far.
+void write_xdmf(const std::string& path, const Grid& grid, const std::vector<XdmfEntry>& entries);
+
+}  // namespace slurry

@@ -1,0 +1,2 @@
+add_library(slurry_solvers STATIC scalar_advection.cpp)
+target_link_libraries(slurry_solvers PUBLIC slurry_core slurry_kernels)

@@ -1,0 +1,26 @@
+include(doctest)
+
+# One executable per file; every doctest case becomes a CTest test named by the case itself
+# ("core.grid.axisymmetric_metric"), so `ctest -R '^core\.'` runs one area.
+add_library(slurry_test_main OBJECT test_main.cpp)
+target_link_libraries(slurry_test_main PUBLIC doctest::doctest)
+
+function(slurry_test name)
+  add_executable(${name} ${name}.cpp $<TARGET_OBJECTS:slurry_test_main>)
+  target_link_libraries(${name} PRIVATE slurry_app doctest::doctest)
+  target_compile_definitions(${name} PRIVATE SLURRY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             SLURRY_BINARY="$<TARGET_FILE:slurry>")
+  doctest_discover_tests(${name} PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(t test_grid test_field test_parallel test_boundary test_scene test_snapshot test_advect test_driver)
+  slurry_test(${t})
+endforeach()
+
+# Command-line behaviour, through the real binary.
+find_program(BASH bash REQUIRED)
+foreach(t check_exit_codes run_outputs interrupt_restart keys_doc bad_inputs)
+  add_test(NAME cli.${t} COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}.sh $<TARGET_FILE:slurry>
+           ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.${t} PROPERTIES TIMEOUT 300)
+endforeach()

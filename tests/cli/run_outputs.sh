@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# `slurry run` writes snapshots that `slurry info`, h5py and the XDMF index agree on; progress
+# lines appear when stderr is not a terminal; the summary holds the known-answer error.
+source "$(dirname "$0")/lib.sh"
+
+expect 0 "run the advect scene" -- "$SLURRY" run "$SRC/scenes/advect.toml" --out "$WORK/run" \
+  --set grid.n=[64,64] --set output.interval=0.25 --set output.log_interval=1e-9 --threads 2
+grep_in "$WORK/err" "slurry: step .* t = .* dt = .* (advective CFL 0.4)  ETA" "progress lines off a terminal"
+grep_in "$WORK/err" "error_l1 = " "the known-answer error is logged"
+for f in scene.toml slurry.xmf checkpoint.h5 summary.csv snapshot_000000.h5 snapshot_000004.h5; do
+  [ -f "$WORK/run/$f" ] && echo "ok: $f written" || { echo "FAIL: $f missing"; failures=$((failures+1)); }
+done
+[ ! -e "$WORK/run/snapshot_000005.h5" ] && echo "ok: exactly five snapshots" || { echo "FAIL: extra snapshot"; failures=$((failures+1)); }
+ls -a "$WORK/run" | grep -q '\.tmp' && { echo "FAIL: temporary file left"; failures=$((failures+1)); } || echo "ok: no temporary files left"
+
+expect 0 "info on a snapshot" -- "$SLURRY" info "$WORK/run/snapshot_000004.h5"
+grep_in "$WORK/out" "time 1 s, step" "info shows the time"
+grep_in "$WORK/out" "c \[1\] shape (64, 64)" "info shows the field"
+expect 0 "info with the scene" -- "$SLURRY" info --scene "$WORK/run/checkpoint.h5"
+grep_in "$WORK/out" "model = 'advect'\|model = \"advect\"" "the resolved scene is stored"
+
+# The resolved scene written beside the results reproduces the run.
+expect 0 "the stored scene.toml is valid" -- "$SLURRY" check "$WORK/run/scene.toml"
+
+PY=/usr/bin/python3
+if ! $PY -c "import h5py, numpy" 2>/dev/null; then
+  echo "FAIL: python3-h5py is not installed (scripts/test installs it)"
+  failures=$((failures + 1))
+else
+  expect 0 "h5py reads the snapshots and the XDMF resolves" -- $PY "$SRC/tests/cli/check_outputs.py" "$WORK/run"
+  cat "$WORK/out"
+fi
+finish

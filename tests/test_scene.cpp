@@ -1,0 +1,154 @@
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "apps/models.hpp"
+#include "core/scene.hpp"
+
+using namespace slurry;
+
+namespace {
+
+const char* base = R"(
+[scene]
+model = "advect"
+[grid]
+n = [16, 16]
+lo = [0.0, 0.0]
+hi = [1.0, 1.0]
+[time]
+t_end = 0.5
+)";
+
+// The problems a scene text raises (empty if it is valid).
+std::vector<std::string> problems(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    load_scene(parse_scene_text(text, "test.toml", sets));
+  } catch (const SceneError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& needle) {
+  for (const auto& s : v)
+    if (s.find(needle) != std::string::npos) return true;
+  return false;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + "\n";
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("scene.valid_scene_resolves_defaults") {
+  CHECK(problems(base).empty());
+  LoadedScene l = load_scene(parse_scene_text(base, "test.toml", {}));
+  CHECK(l.scene.get_string("grid.geometry") == "cartesian2");
+  CHECK(l.scene.get_real("time.cfl") == 0.4);
+  CHECK(l.scene.where("time.cfl") == "default");
+  CHECK(l.scene.where("time.t_end") == "test.toml:9:1");
+  // The resolved scene is itself a valid scene that resolves to the same thing.
+  const std::string text = l.scene.to_toml();
+  LoadedScene again = load_scene(parse_scene_text(text, "resolved.toml", {}));
+  CHECK(again.scene.to_toml() == text);
+}
+
+TEST_CASE("scene.unknown_key_names_closest") {
+  auto p = problems(std::string(base) + "[output]\nintervall = 0.1\n");
+  REQUIRE(p.size() == 1);
+  CHECK(contains(p, "test.toml:11:1: output.intervall: unknown key; did you mean 'output.interval'?"));
+  // An unknown table is reported once, with the closest table.
+  p = problems(std::string(base) + "[tme]\ncfl = 0.2\n");
+  REQUIRE(p.size() == 1);
+  CHECK(contains(p, "tme: unknown key; did you mean 'time'?"));
+  // Keys of another model's table are unknown here.
+  CHECK(contains(problems(std::string(base) + "[advect]\nschem = 'upwind'\n"), "did you mean 'advect.scheme'"));
+}
+
+TEST_CASE("scene.wrong_type") {
+  auto p = problems(std::string(base) + "[output]\ninterval = \"often\"\n");
+  CHECK(contains(p, "test.toml:11:1: output.interval: expected a number, got a string"));
+  p = problems(R"([scene]
+model = "advect"
+[grid]
+n = [16.5, 16]
+lo = [0.0, 0.0]
+hi = [1.0, 1.0]
+)");
+  CHECK(contains(p, "grid.n: element 0: expected an integer, got a number"));
+  CHECK(contains(problems(std::string(base) + "[run]\ncheck_interval = 1.0\n"), "expected an integer, got a number"));
+  CHECK(contains(problems("scene = 3\n"), "scene: expected a table, got an integer"));
+}
+
+TEST_CASE("scene.out_of_range") {
+  auto p = problems(std::string(base) + "[output]\ninterval = -1.0\n");
+  CHECK(contains(p, "output.interval: value = -1 is out of range [0, inf] s"));
+  p = problems(base, {"time.cfl=0"});
+  CHECK(contains(p, "--set: time.cfl: value = 0 is out of range (0, 100]"));
+  CHECK(contains(problems(base, {"grid.n=[0,16]"}), "grid.n: element 0 = 0 is out of range [1, 65536]"));
+}
+
+TEST_CASE("scene.missing_required") {
+  auto p = problems("[scene]\nmodel = \"advect\"\n[grid]\nn = [8, 8]\n");
+  CHECK(contains(p, "grid.lo: required key is missing"));
+  CHECK(contains(p, "grid.hi: required key is missing"));
+  CHECK(p.size() == 2);  // every problem at once
+  CHECK(contains(problems("[grid]\nn = [8, 8]\n"), "scene.model: required key is missing"));
+}
+
+TEST_CASE("scene.bad_choice_names_closest") {
+  auto p = problems(base, {"advect.scheme=vanleer"});
+  CHECK(contains(p, "advect.scheme: 'vanleer' is not one of upwind, minmod, van_leer, superbee, central; did you mean 'van_leer'?"));
+  CHECK(contains(problems(std::string(base) + "[boundary]\nx_lo.type = 'wall'\n"), "boundary.x_lo.type: 'wall' is not one of"));
+  CHECK(contains(problems("[scene]\nmodel = 'advec'\n"), "did you mean 'advect'?"));
+}
+
+TEST_CASE("scene.array_length") {
+  CHECK(contains(problems(base, {"grid.n=[16]"}), "grid.n: expected 2 to 3 elements, got 1"));
+}
+
+TEST_CASE("scene.syntax_error_has_line") {
+  auto p = problems("[scene]\nmodel = \"advect\"\n[grid\n");
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].rfind("test.toml:3:", 0) == 0);
+  CHECK(contains(p, "TOML syntax error"));
+}
+
+TEST_CASE("scene.cross_key_checks") {
+  // Lengths that do not match the geometry, a lonely periodic face, the axis.
+  CHECK(contains(problems(base, {"grid.geometry=cartesian3"}), "grid.n: a cartesian3 grid needs 3 entries, got 2"));
+  CHECK(contains(problems(base, {"boundary.x_lo.type=outflow"}),
+                 "boundary.x_lo.type: periodic on x_hi needs periodic on the opposite face too"));
+  CHECK(contains(problems(base, {"grid.hi=[0.0, 1.0]"}), "grid.hi: upper corner must exceed the lower corner"));
+  auto p = problems(base, {"grid.geometry=axisymmetric", "advect.u=[0.0, 1.0]", "boundary.x_hi.type=outflow"});
+  CHECK(contains(p, "x_lo lies on the axis r = 0: its type must be 'axis'"));
+  CHECK(problems(base, {"grid.geometry=axisymmetric", "advect.u=[0.0, 1.0]", "boundary.x_lo.type=axis",
+                        "boundary.x_hi.type=outflow"})
+            .empty());
+  CHECK(contains(problems(base, {"boundary.z_lo.type=outflow"}), "a cartesian2 grid has no z faces"));
+  CHECK(contains(problems(base, {"output.fields=['c', 'p']"}), "output.fields: 'p' is not a field of this scene"));
+  CHECK(contains(problems(base, {"advect.u=[1.0, 1.0, 0.0]"}), "advect.u: needs 2 entries"));
+}
+
+TEST_CASE("scene.set_overrides") {
+  LoadedScene l = load_scene(parse_scene_text(base, "test.toml", {"time.t_end=2", "advect.scheme=upwind", "grid.n=[8, 4]"}));
+  CHECK(l.scene.get_real("time.t_end") == 2.0);  // an integer where a number is due is accepted
+  CHECK(l.scene.get_string("advect.scheme") == "upwind");  // a bare word is a string
+  CHECK(l.scene.get_int_array("grid.n") == std::vector<long long>{8, 4});
+  CHECK(l.scene.where("time.t_end") == "--set");
+  CHECK(contains(problems(base, {"time"}), "expected KEY=VALUE"));
+  CHECK(contains(problems(base, {"time.t_end.x=1"}), "'t_end' is a value, not a table"));
+  CHECK(contains(problems(base, {"time..x=1"}), "empty component"));
+  CHECK(contains(problems(base, {"tim.t_end=1"}), "tim: unknown key; did you mean 'time'?"));
+}
+
+TEST_CASE("scene.edit_distance") {
+  CHECK(edit_distance("kitten", "sitting") == 3);
+  CHECK(edit_distance("", "abc") == 3);
+  CHECK(edit_distance("same", "same") == 0);
+  INFO(joined({}));
+}
