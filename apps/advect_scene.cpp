@@ -38,7 +38,7 @@ class AdvectModel final : public Model {
  public:
   explicit AdvectModel(Scene& scene)
       : recon_(reconstruction(scene.get_string("advect.scheme"))),
-        grid_(read_grid(scene, recon_ == Reconstruction::upwind ? 1 : 2)),
+        grid_(read_grid(scene, 2)),  // the advection stencil reads two cells upwind
         store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
     bc_ = read_boundaries(scene, grid_);
