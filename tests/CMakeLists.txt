@@ -13,7 +13,8 @@ function(slurry_test name)
   doctest_discover_tests(${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(t test_grid test_field test_parallel test_boundary test_scene test_snapshot test_advect test_driver)
+foreach(t test_grid test_field test_parallel test_boundary test_scene test_snapshot test_advect test_driver
+          test_multigrid)
   slurry_test(${t})
 endforeach()
 
