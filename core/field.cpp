@@ -2,7 +2,16 @@
 
 #include <stdexcept>
 
+#include "core/parallel.hpp"
+
 namespace slurry {
+
+Field::Field(std::string name, std::string unit, const Grid& grid)
+    : name_(std::move(name)), unit_(std::move(unit)), ext_(Extents::of(grid)) {
+  data_.resize(ext_.allocation());
+  double* p = data_.data();
+  parallel_for("field_zero", std::ptrdiff_t(data_.size()), [=](std::ptrdiff_t i) { p[i] = 0.0; });
+}
 
 Field& FieldStore::add(const std::string& name, const std::string& unit) {
   auto [it, inserted] = fields_.try_emplace(name, name, unit, grid_);

@@ -9,6 +9,8 @@
 #include <cassert>
 #include <cstddef>
 #include <map>
+#include <memory>
+#include <utility>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -62,12 +64,34 @@ using ConstView = BasicView<const double>;
 static_assert(std::is_trivially_copyable_v<View>, "kernels capture views by value");
 static_assert(std::is_trivially_copyable_v<ConstView>, "kernels capture views by value");
 
-// A named scalar field that owns its memory.
+// Allocates without value-initialising, so that a field's pages are first touched (and zeroed)
+// by a parallel loop: the page faults of a large allocation are then shared by the threads, and
+// on a NUMA machine the pages land near the threads that use them.
+template <class T>
+struct FirstTouchAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = FirstTouchAllocator<U>;
+  };
+  FirstTouchAllocator() = default;
+  template <class U>
+  FirstTouchAllocator(const FirstTouchAllocator<U>&) {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;  // default-initialise: no write
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+using Storage = std::vector<double, FirstTouchAllocator<double>>;
+
+// A named scalar field that owns its memory (zero-initialised in parallel).
 class Field {
  public:
-  Field(std::string name, std::string unit, const Grid& grid)
-      : name_(std::move(name)), unit_(std::move(unit)), ext_(Extents::of(grid)),
-        data_(ext_.allocation(), 0.0) {}
+  Field(std::string name, std::string unit, const Grid& grid);
 
   const std::string& name() const { return name_; }
   const std::string& unit() const { return unit_; }
@@ -75,14 +99,14 @@ class Field {
   View view() { return View{data_.data() + ext_.origin(), ext_}; }
   ConstView view() const { return ConstView{data_.data() + ext_.origin(), ext_}; }
   ConstView cview() const { return view(); }
-  std::vector<double>& storage() { return data_; }
-  const std::vector<double>& storage() const { return data_; }
+  Storage& storage() { return data_; }
+  const Storage& storage() const { return data_; }
   void swap_data(Field& other) { data_.swap(other.data_); }
 
  private:
   std::string name_, unit_;
   Extents ext_;
-  std::vector<double> data_;
+  Storage data_;
 };
 
 // The fields a scene switched on. Only what is added here is allocated.

@@ -60,9 +60,29 @@ Multigrid::Multigrid(const Grid& grid, const PoissonBc& bc, MultigridOptions opt
     face_data_[std::size_t(f)].assign(std::size_t(grid_.n[t[0]]) * grid_.n[t[1]], 0.0);
   }
   build_levels();
+  ensure_workspace();
 }
 
 Multigrid::~Multigrid() = default;
+
+// Workspaces that only some options use, allocated once when the options first ask for them.
+void Multigrid::ensure_workspace() {
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    FieldStore& s = levels_[l]->s;
+    auto need = [&](const char* name) {
+      if (!s.has(name)) s.add(name, "");
+    };
+    if (opt_.smoother == Smoother::jacobi) need("tmp");
+    if (opt_.fmg) need("src");
+    if (l == 0 && opt_.pcg)
+      for (const char* name : {"x", "pr", "pz", "pp", "pq"}) need(name);
+  }
+}
+
+void Multigrid::set_options(const MultigridOptions& o) {
+  opt_ = o;
+  ensure_workspace();
+}
 
 int Multigrid::levels() const { return int(levels_.size()); }
 const Grid& Multigrid::level_grid(int l) const { return levels_[std::size_t(l)]->grid; }
@@ -71,7 +91,7 @@ void Multigrid::build_levels() {
   Grid g = grid_;
   while (true) {
     auto level = std::make_unique<Level>(g);
-    for (const char* name : {"u", "rhs", "res", "Va", "diag", "dinv", "mask", "src", "bterm", "tmp", "bx", "by", "cx", "cy"})
+    for (const char* name : {"u", "rhs", "res", "Va", "diag", "dinv", "mask", "bterm", "bx", "by", "cx", "cy"})
       level->s.add(name, "");
     if (g.dim == 3) {
       level->s.add("bz", "");
@@ -79,8 +99,6 @@ void Multigrid::build_levels() {
     }
     for (const char* name : {"wx", "wy"}) level->s.add(name, "");
     if (g.dim == 3) level->s.add("wz", "");
-    if (levels_.empty())
-      for (const char* name : {"x", "pr", "pz", "pp", "pq"}) level->s.add(name, "");
     for (int f = 0; f < 2 * g.dim; ++f) {
       const auto t = transverse(f / 2);
       level->data[std::size_t(f)].assign(std::size_t(g.n[t[0]]) * g.n[t[1]], 0.0);
@@ -214,6 +232,29 @@ void Multigrid::coarsen_coefficients(int l) {
     cVa(I, J, K) = va;
   });
   const bool harmonic = opt_.coarse_b == CoarseAverage::harmonic;
+  if (!harmonic && !fg.axisymmetric()) {
+    // Equal subface areas: the plain mean of the 2 (4) fine faces under each coarse face.
+    for (int d = 0; d < dim; ++d) {
+      const char* bn = d == 0 ? "bx" : d == 1 ? "by" : "bz";
+      const ConstView fb = F.c(bn);
+      const View cb = C.v(bn);
+      Box faces = interior(cg);
+      faces.hi[d] += 1;
+      const auto t = transverse(d);
+      int o1[3] = {0, 0, 0}, o2[3] = {0, 0, 0};
+      o1[t[0]] = 1;
+      o2[t[1]] = 1;  // t[1] = z in 2-D: never used there
+      const double scale = dim == 3 ? 0.25 : 0.5;
+      parallel_for("mg_coarsen_faces_mean", faces, [=](int I, int J, int K) {
+        const int i = 2 * I, j = 2 * J, k = dim == 3 ? 2 * K : 0;
+        double s = fb(i, j, k) + fb(i + o1[0], j + o1[1], k + o1[2]);
+        if (dim == 3)
+          s += fb(i + o2[0], j + o2[1], k + o2[2]) + fb(i + o1[0] + o2[0], j + o1[1] + o2[1], k + o1[2] + o2[2]);
+        cb(I, J, K) = scale * s;
+      });
+    }
+    return;
+  }
   for (int d = 0; d < dim; ++d) {
     const char* bn = d == 0 ? "bx" : d == 1 ? "by" : "bz";
     const ConstView fb = F.c(bn);
@@ -378,7 +419,7 @@ void Multigrid::boundary_terms(int l) {
   const Grid& g = L.grid;
   const View bt = L.v("bterm");
   const ConstView m = L.c("mask");
-  for (double& v : L.s["bterm"].storage()) v = 0.0;
+  parallel_for("mg_bterm_zero", interior(g), [=](int i, int j, int k) { bt(i, j, k) = 0.0; });
   for (int f = 0; f < 2 * g.dim; ++f) {
     const PoissonBcType type = bc_.face[std::size_t(f)];
     if (type == PoissonBcType::periodic) continue;
@@ -439,23 +480,7 @@ void Multigrid::smooth(int l, int sweeps, bool reverse) {
   const ConstView dinv = L.c("dinv"), r = L.c("rhs");
   const View u = L.v("u");
   if (opt_.smoother == Smoother::rbgs) {
-    const int nx = g.n[0], ny = g.n[1];
-    const std::ptrdiff_t rows = std::ptrdiff_t(ny) * g.n[2];
-    const double omega = opt_.rbgs_weight;
-    for (int s = 0; s < sweeps; ++s)
-      for (int pass = 0; pass < 2; ++pass) {
-        const int colour = reverse ? 1 - pass : pass;
-        refresh_periodic(l, "u");
-        auto row = [=](std::ptrdiff_t rr) {
-          const int j = int(rr % ny), k = int(rr / ny);
-          for (int i = (j + k + colour) & 1; i < nx; i += 2)
-            u(i, j, k) += omega * (poisson::relaxed(K, dinv, r, u, i, j, k) - u(i, j, k));
-        };
-        if (g.cells() < std::size_t(serial_threshold))
-          for (std::ptrdiff_t rr = 0; rr < rows; ++rr) row(rr);
-        else
-          parallel_for("mg_rbgs", rows, row);
-      }
+    for (int s = 0; s < sweeps; ++s) rbgs_sweep(l, reverse ? 1 : 0);
     return;
   }
   const double w = opt_.jacobi_weight > 0 ? opt_.jacobi_weight : (g.dim == 3 ? 6.0 / 7.0 : 4.0 / 5.0);
@@ -468,6 +493,73 @@ void Multigrid::smooth(int l, int sweeps, bool reverse) {
     });
     L.s.swap("u", "tmp");
   }
+}
+
+// One red-black Gauss-Seidel sweep (first_colour, then the other) in a single pass over memory.
+// Lines are the rows (2-D) or planes (3-D) along the slowest direction. Within a chunk of lines
+// the second colour trails the first by one line: the second colour of line p reads the first
+// colour of lines p - 1, p, p + 1, all updated, and the first colour of line p + 1 still reads
+// the old second colour of line p. The result is exactly that of two full colour passes, with
+// half the memory traffic. The first and last line of each chunk get their second colour after
+// every chunk has finished its first colour.
+void Multigrid::rbgs_sweep(int l, int first_colour) {
+  Level& L = *levels_[std::size_t(l)];
+  const Grid g = L.grid;
+  const poisson::Coefficients K{L.c("Va"), L.c("cx"), L.c("cy"), g.dim == 3 ? L.c("cz") : ConstView{}, g.dim};
+  const ConstView dinv = L.c("dinv"), r = L.c("rhs");
+  const View u = L.v("u");
+  const double omega = opt_.rbgs_weight;
+  const int slow = g.dim - 1, nl = g.n[slow], nx = g.n[0], ny = g.n[1];
+  const int c1 = first_colour, c2 = 1 - first_colour;
+  // Periodic directions other than the slowest have their ghosts inside a line.
+  const bool wrap_x = bc_.face[0] == PoissonBcType::periodic;
+  const bool wrap_y = g.dim == 3 && bc_.face[2] == PoissonBcType::periodic;
+  auto update = [=](int line, int colour) {
+    const int k = g.dim == 3 ? line : 0;
+    const int j0 = g.dim == 3 ? 0 : line, j1 = g.dim == 3 ? ny : line + 1;
+    for (int j = j0; j < j1; ++j)
+      for (int i = (j + k + colour) & 1; i < nx; i += 2)
+        u(i, j, k) += omega * (poisson::relaxed(K, dinv, r, u, i, j, k) - u(i, j, k));
+  };
+  auto wrap = [=](int line) {
+    const int k = g.dim == 3 ? line : 0;
+    const int j0 = g.dim == 3 ? 0 : line, j1 = g.dim == 3 ? ny : line + 1;
+    if (wrap_x)
+      for (int j = j0; j < j1; ++j) {
+        u(-1, j, k) = u(nx - 1, j, k);
+        u(nx, j, k) = u(0, j, k);
+      }
+    if (wrap_y)
+      for (int i = -1; i <= nx; ++i) {
+        u(i, -1, k) = u(i, ny - 1, k);
+        u(i, ny, k) = u(i, 0, k);
+      }
+  };
+  refresh_periodic(l, "u");
+  const bool small = g.cells() < std::size_t(serial_threshold);
+  const int chunks = small ? 1 : std::max(1, std::min(nl / 3, 2 * max_threads()));
+  auto first_pass = [=](std::ptrdiff_t c) {
+    const int a = int((long long)nl * c / chunks), b = int((long long)nl * (c + 1) / chunks);
+    for (int p = a; p < b; ++p) {
+      update(p, c1);
+      wrap(p);
+      if (p - 1 > a) update(p - 1, c2);
+    }
+  };
+  auto edge_pass = [=](std::ptrdiff_t c) {
+    const int a = int((long long)nl * c / chunks), b = int((long long)nl * (c + 1) / chunks);
+    update(a, c2);
+    if (b - 1 > a) update(b - 1, c2);
+  };
+  if (chunks == 1) {
+    first_pass(0);
+    refresh_periodic(l, "u");
+    edge_pass(0);
+    return;
+  }
+  std::for_each(std::execution::par, CountingIterator(0), CountingIterator(chunks), first_pass);
+  refresh_periodic(l, "u");
+  std::for_each(std::execution::par, CountingIterator(0), CountingIterator(chunks), edge_pass);
 }
 
 void Multigrid::residual(int l) {
@@ -489,33 +581,51 @@ void Multigrid::transfer_weights(int l) {
   Level& L = *levels_[std::size_t(l)];
   const Grid g = L.grid;
   for (int d = 0; d < g.dim; ++d) {
-    const ConstView b = L.c(d == 0 ? "bx" : d == 1 ? "by" : "bz");
+    // The conductances are the full links inside and, on a boundary face, already the half link
+    // of a Dirichlet face (2 A b / h) or 0 across a Neumann face: the far conductance there.
+    const ConstView c = L.c(d == 0 ? "cx" : d == 1 ? "cy" : "cz");
     const View w = L.v(d == 0 ? "wx" : d == 1 ? "wy" : "wz");
     const bool periodic = bc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
-    const bool dir_lo = bc_.face[std::size_t(2 * d)] == PoissonBcType::dirichlet;
-    const bool dir_hi = bc_.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet;
-    const int n = g.n[d];
-    parallel_for("mg_weights", interior(g), [=](int i, int j, int k) {
-      const int c[3] = {i, j, k};
-      // Full-link conductance through face index f along d (wrapped when periodic).
-      auto link = [&](int f) {
-        if (periodic) f = ((f % n) + n) % n;
-        int at[3] = {c[0], c[1], c[2]};
-        at[d] = f;
-        return g.face_area(d, at[0], at[1], at[2]) * b(at[0], at[1], at[2]) / g.h[d];
-      };
-      const int x = c[d];
-      double near, far;
-      if ((x & 1) == 0) {
-        near = 2.0 * link(x + 1);
-        if (x == 0 && !periodic) far = dir_lo ? 2.0 * link(0) : 0.0;
-        else far = mg::series(link(x), 1.0, link(x - 1), 0.5);
-      } else {
-        near = 2.0 * link(x);
-        if (x == n - 1 && !periodic) far = dir_hi ? 2.0 * link(n) : 0.0;
-        else far = mg::series(link(x + 1), 1.0, link(x + 2), 0.5);
+    const int n = g.n[d], nx = g.n[0], ny = g.n[1];
+    const std::ptrdiff_t rows = std::ptrdiff_t(ny) * g.n[2];
+    auto wrapf = [=](int f) { return f < 0 ? f + n : f > n ? f - n : f; };
+    // Rows of cells along x; for d = 0 the weights vary along the row, otherwise per row.
+    parallel_for("mg_weights", rows, [=](std::ptrdiff_t r) {
+      const int j = int(r % ny), k = int(r / ny);
+      if (d == 0) {
+        for (int i = 0; i < nx; ++i) {
+          double near, far;
+          if ((i & 1) == 0) {
+            near = 2.0 * c(i + 1, j, k);
+            far = (i == 0 && !periodic) ? c(0, j, k) : mg::series(c(i, j, k), 1.0, c(wrapf(i - 1), j, k), 0.5);
+          } else {
+            near = 2.0 * c(i, j, k);
+            far = (i == nx - 1 && !periodic) ? c(nx, j, k) : mg::series(c(i + 1, j, k), 1.0, c(wrapf(i + 2), j, k), 0.5);
+          }
+          w(i, j, k) = mg::weight(near, far);
+        }
+        return;
       }
-      w(i, j, k) = mg::weight(near, far);
+      const int x = d == 1 ? j : k;
+      int f_near, f1, f2;
+      bool edge;
+      if ((x & 1) == 0) {
+        f_near = x + 1;
+        f1 = x;
+        f2 = wrapf(x - 1);
+        edge = x == 0 && !periodic;
+      } else {
+        f_near = x;
+        f1 = x + 1;
+        f2 = wrapf(x + 2);
+        edge = x == n - 1 && !periodic;
+      }
+      auto at = [=](int f, int i) { return d == 1 ? c(i, f, k) : c(i, j, f); };
+      for (int i = 0; i < nx; ++i) {
+        const double near = 2.0 * at(f_near, i);
+        const double far = edge ? at(f1, i) : mg::series(at(f1, i), 1.0, at(f2, i), 0.5);
+        w(i, j, k) = mg::weight(near, far);
+      }
     });
     refresh_periodic(l, d == 0 ? "wx" : d == 1 ? "wy" : "wz");
   }
@@ -724,10 +834,12 @@ void Multigrid::fine_rhs(ConstView f) {
   Level& L = *levels_[0];
   const Grid g = L.grid;
   const ConstView m = L.c("mask"), bt = L.c("bterm");
-  const View rhs = L.v("rhs"), src = L.v("src");
+  const View rhs = L.v("rhs");
+  const bool keep = opt_.fmg;
+  const View src = keep ? L.v("src") : View{};
   parallel_for("mg_fine_rhs", interior(g), [=](int i, int j, int k) {
     const double s = m(i, j, k) * g.cell_volume(i, j, k) * f(i, j, k);
-    src(i, j, k) = s;
+    if (keep) src(i, j, k) = s;
     rhs(i, j, k) = s + bt(i, j, k);
   });
 }
@@ -992,12 +1104,30 @@ void Multigrid::assemble_rhs(ConstView f, std::vector<double>& b) const {
         b[idx++] = m(i, j, k) * g.cell_volume(i, j, k) * f(i, j, k) + bt(i, j, k);
 }
 
+void Multigrid::stencil_row(int i, int j, int k, double out[7]) const {
+  const Level& L = *levels_[0];
+  const Grid& g = L.grid;
+  const ConstView diag = L.c("diag"), cx = L.c("cx"), cy = L.c("cy");
+  const int c[3] = {i, j, k};
+  out[0] = diag(i, j, k);
+  for (int d = 0; d < 3; ++d) {
+    out[1 + 2 * d] = out[2 + 2 * d] = 0.0;
+    if (d >= g.dim) continue;
+    const ConstView cd = d == 0 ? cx : d == 1 ? cy : L.c("cz");
+    const bool periodic = bc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
+    int hi[3] = {i, j, k};
+    hi[d] += 1;
+    if (c[d] > 0 || periodic) out[1 + 2 * d] = -cd(i, j, k);
+    if (c[d] + 1 < g.n[d] || periodic) out[2 + 2 * d] = -cd(hi[0], hi[1], hi[2]);
+  }
+}
+
 double Multigrid::fine_bytes_per_cycle() const {
-  // Per fine cell, in doubles: a red-black sweep streams u (read + write), rhs, dinv and the dim
-  // face-conductance arrays once per colour; the residual reads u, rhs, diag, conductances and
+  // Per fine cell, in doubles: a (fused) red-black sweep streams u (read + write), rhs, dinv and
+  // the dim face-conductance arrays once; the residual reads u, rhs, diag, conductances and
   // writes res; restriction reads res; prolongation reads and writes u.
   const int dim = grid_.dim;
-  const double sweep = opt_.smoother == Smoother::rbgs ? 2.0 * (2 + 2 + dim) : (2 + 2 + dim + 1);
+  const double sweep = opt_.smoother == Smoother::rbgs ? (2 + 2 + dim) : (2 + 2 + dim + 1);
   const double per_cell = (opt_.pre + opt_.post) * sweep + (4 + dim) + 1 + 2;
   return per_cell * 8.0 * double(grid_.cells());
 }

@@ -98,7 +98,7 @@ class Multigrid {
   // the preconditioner of MG-PCG when options().pcg. Exposed to test its symmetry.
   void precondition(ConstView r, View z);
 
-  void set_options(const MultigridOptions& o) { opt_ = o; }
+  void set_options(const MultigridOptions& o);
   const MultigridOptions& options() const { return opt_; }
   int levels() const;
   const Grid& level_grid(int l) const;
@@ -109,15 +109,20 @@ class Multigrid {
   // boundary data, in cell order x fastest.
   void assemble(std::vector<int>& rows, std::vector<int>& cols, std::vector<double>& vals) const;
   void assemble_rhs(ConstView f, std::vector<double>& b) const;
+  // One row of the fine-level system: [centre, x-, x+, y-, y+, z-, z+] (off-diagonals are -C;
+  // 0 where the neighbour lies outside a non-periodic boundary).
+  void stencil_row(int i, int j, int k, double out[7]) const;
 
  private:
   struct Level;
   struct Direct;
   void build_levels();
+  void ensure_workspace();
   void coarsen_coefficients(int l);
   void finish_level(int l);
   void cycle(int l, Cycle type);
   void smooth(int l, int sweeps, bool reverse);
+  void rbgs_sweep(int l, int first_colour);
   void residual(int l);
   void restrict_residual(int l);
   void prolong_correct(int l);

@@ -437,3 +437,49 @@ TEST_CASE("mg.solve_allocates_nothing") {
     CHECK(during <= 2);  // the returned stats' history buffer (and its growth)
   }
 }
+
+TEST_CASE("mg.preconditioner_is_symmetric") {
+  // CG needs y.Bx = x.By; with 1e6 jumps, masks and periodic faces.
+  for (int variant = 0; variant < 3; ++variant) {
+    const int n = 48;
+    const Grid g = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {1, 1, 0}, 1);
+    FieldStore s(g);
+    for (const char* name : {"x", "y", "Bx", "By", "a", "bx", "by", "mask"}) s.add(name, "");
+    View bx = s["bx"].view(), by = s["by"].view(), X = s["x"].view(), Y = s["y"].view(), m = s["mask"].view();
+    auto coef = [](double x, double y) { return (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) < 0.09 ? 1.0 : 1e6; };
+    unsigned seed = 12345;
+    auto rnd = [&]() { seed = seed * 1664525u + 1013904223u; return double(seed >> 8) / double(1u << 24) - 0.5; };
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        if (j < n) bx(i, j) = coef(g.face(0, i), g.centre(1, j));
+        if (i < n) by(i, j) = coef(g.centre(0, i), g.face(1, j));
+        if (i < n && j < n) {
+          X(i, j) = rnd();
+          Y(i, j) = rnd();
+          m(i, j) = (variant == 2 && i > 30 && j > 30) ? 0.0 : 1.0;
+        }
+      }
+    MultigridOptions o;
+    o.pcg = true;
+    PoissonBc bc = all(variant == 1 ? PoissonBcType::periodic : PoissonBcType::dirichlet);
+    if (variant == 2) bc.face[2] = bc.face[3] = PoissonBcType::neumann;
+    for (double& v : s["a"].storage()) v = variant == 1 ? 1.0 : 0.0;
+    Multigrid mg(g, bc, o);
+    mg.set_coefficients(s["a"].view(), s["bx"].view(), s["by"].view(), ConstView{},
+                        variant == 2 ? ConstView(s["mask"].view()) : ConstView{});
+    mg.precondition(s["x"].view(), s["Bx"].view());
+    mg.precondition(s["y"].view(), s["By"].view());
+    const ConstView Bx = s["Bx"].view(), By = s["By"].view();
+    double yBx = 0, xBy = 0, xBx = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double mk = m(i, j);
+        yBx += mk * Y(i, j) * Bx(i, j);
+        xBy += mk * X(i, j) * By(i, j);
+        xBx += mk * X(i, j) * Bx(i, j);
+      }
+    INFO("variant " << variant);
+    CHECK(yBx == doctest::Approx(xBy).epsilon(1e-12));
+    CHECK(xBx > 0);  // positive
+  }
+}
