@@ -64,11 +64,16 @@ using ConstView = BasicView<const double>;
 static_assert(std::is_trivially_copyable_v<View>, "kernels capture views by value");
 static_assert(std::is_trivially_copyable_v<ConstView>, "kernels capture views by value");
 
+// Field memory, 64-byte aligned.
+void* allocate_field_memory(std::size_t bytes);
+void free_field_memory(void* p) noexcept;
+
 // Allocates without value-initialising, so that a field's pages are first touched (and zeroed)
 // by a parallel loop: the page faults of a large allocation are then shared by the threads, and
 // on a NUMA machine the pages land near the threads that use them.
 template <class T>
-struct FirstTouchAllocator : std::allocator<T> {
+struct FirstTouchAllocator {
+  using value_type = T;
   template <class U>
   struct rebind {
     using other = FirstTouchAllocator<U>;
@@ -76,6 +81,12 @@ struct FirstTouchAllocator : std::allocator<T> {
   FirstTouchAllocator() = default;
   template <class U>
   FirstTouchAllocator(const FirstTouchAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(allocate_field_memory(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t) noexcept { free_field_memory(p); }
+  template <class U>
+  bool operator==(const FirstTouchAllocator<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const FirstTouchAllocator<U>&) const noexcept { return false; }
   template <class U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;  // default-initialise: no write

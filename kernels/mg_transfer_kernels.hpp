@@ -25,10 +25,20 @@ inline double weight(double g_near, double g_far) noexcept {
   return s > 0 ? g_near / s : 1.0;
 }
 
+// The weight of a cell between links of conductance g_near_link (to its parent, half of it),
+// g1 (the next full link) and g2 (half of the one after): 3/4 when all three are equal, which
+// spares the divisions in regions of uniform b.
+inline double interior_weight(double g_near_link, double g1, double g2) noexcept;
+
 // Series conductance of links with resistances r1 + r2 (a zero conductance link blocks).
 inline double series(double g1, double w1, double g2, double w2) noexcept {
   if (g1 <= 0 || g2 <= 0) return 0.0;
   return 1.0 / (w1 / g1 + w2 / g2);
+}
+
+inline double interior_weight(double g_near_link, double g1, double g2) noexcept {
+  if (g_near_link == g1 && g1 == g2 && g1 > 0) return 0.75;
+  return weight(2.0 * g_near_link, series(g1, 1.0, g2, 0.5));
 }
 
 struct Weights {

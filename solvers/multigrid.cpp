@@ -508,7 +508,7 @@ void Multigrid::rbgs_sweep(int l, int first_colour) {
   const poisson::Coefficients K{L.c("Va"), L.c("cx"), L.c("cy"), g.dim == 3 ? L.c("cz") : ConstView{}, g.dim};
   const ConstView dinv = L.c("dinv"), r = L.c("rhs");
   const View u = L.v("u");
-  const double omega = opt_.rbgs_weight;
+  const double omega = fmg_pass_ ? 1.0 : opt_.rbgs_weight > 0 ? opt_.rbgs_weight : (g.dim == 3 ? 1.3 : 1.2);
   const int slow = g.dim - 1, nl = g.n[slow], nx = g.n[0], ny = g.n[1];
   const int c1 = first_colour, c2 = 1 - first_colour;
   // Periodic directions other than the slowest have their ghosts inside a line.
@@ -594,15 +594,12 @@ void Multigrid::transfer_weights(int l) {
       const int j = int(r % ny), k = int(r / ny);
       if (d == 0) {
         for (int i = 0; i < nx; ++i) {
-          double near, far;
-          if ((i & 1) == 0) {
-            near = 2.0 * c(i + 1, j, k);
-            far = (i == 0 && !periodic) ? c(0, j, k) : mg::series(c(i, j, k), 1.0, c(wrapf(i - 1), j, k), 0.5);
-          } else {
-            near = 2.0 * c(i, j, k);
-            far = (i == nx - 1 && !periodic) ? c(nx, j, k) : mg::series(c(i + 1, j, k), 1.0, c(wrapf(i + 2), j, k), 0.5);
-          }
-          w(i, j, k) = mg::weight(near, far);
+          if ((i & 1) == 0)
+            w(i, j, k) = (i == 0 && !periodic) ? mg::weight(2.0 * c(1, j, k), c(0, j, k))
+                                               : mg::interior_weight(c(i + 1, j, k), c(i, j, k), c(wrapf(i - 1), j, k));
+          else
+            w(i, j, k) = (i == nx - 1 && !periodic) ? mg::weight(2.0 * c(i, j, k), c(nx, j, k))
+                                                    : mg::interior_weight(c(i, j, k), c(i + 1, j, k), c(wrapf(i + 2), j, k));
         }
         return;
       }
@@ -621,11 +618,8 @@ void Multigrid::transfer_weights(int l) {
         edge = x == n - 1 && !periodic;
       }
       auto at = [=](int f, int i) { return d == 1 ? c(i, f, k) : c(i, j, f); };
-      for (int i = 0; i < nx; ++i) {
-        const double near = 2.0 * at(f_near, i);
-        const double far = edge ? at(f1, i) : mg::series(at(f1, i), 1.0, at(f2, i), 0.5);
-        w(i, j, k) = mg::weight(near, far);
-      }
+      for (int i = 0; i < nx; ++i)
+        w(i, j, k) = edge ? mg::weight(2.0 * at(f_near, i), at(f1, i)) : mg::interior_weight(at(f_near, i), at(f1, i), at(f2, i));
     });
     refresh_periodic(l, d == 0 ? "wx" : d == 1 ? "wy" : "wz");
   }
@@ -924,11 +918,15 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
         });
       }
     }
+    // Plain Gauss-Seidel in the full-multigrid pass: over-relaxation speeds up the cycles that
+    // follow but leaves the pass itself at 1.8x instead of 1.3x the discretisation error.
+    fmg_pass_ = true;
     solve_coarsest();
     for (int l = levels() - 2; l >= 0; --l) {
       interpolate_solution(l);
       cycle(l, Cycle::V);
     }
+    fmg_pass_ = false;
   }
 
   residual(0);
@@ -980,41 +978,53 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       const View v = L.v(field);
       parallel_for("pcg_project", interior(g), [=](int i, int j, int k) { v(i, j, k) -= m(i, j, k) * pv * g.cell_volume(i, j, k); });
     };
-    precondition();
-    parallel_for("pcg_p0", interior(g), [=](int i, int j, int k) { pp(i, j, k) = pz(i, j, k); });
-    double rz = dot(0, "pr", "pz");
-    while (st.relres > opt_.tol && st.iterations < opt_.max_iterations) {
-      refresh_periodic(0, "pp");
-      const ConstView ppc = pp;
-      parallel_for("pcg_apply", interior(g), [=](int i, int j, int k) { pq(i, j, k) = poisson::apply(K, diag, ppc, i, j, k); });
-      const double pAp = dot(0, "pp", "pq");
-      if (!(pAp > 0)) {
-        st.message = "MG-PCG breakdown: p.Ap = " + std::to_string(pAp);
-        break;
-      }
-      const double alpha = rz / pAp;
-      parallel_for("pcg_update", interior(g), [=](int i, int j, int k) {
-        x(i, j, k) += alpha * pp(i, j, k);
-        pr(i, j, k) -= alpha * pq(i, j, k);
-      });
-      project("pr");
-      st.relres = norm(0, "pr") / bnorm;
-      st.history.push_back(st.relres);
-      ++st.iterations;
-      if (st.relres <= opt_.tol || diverged(st.relres)) break;
+    // The recursively updated residual drifts from the true one by round-off (visible at
+    // 2048^2 and at 1e6 contrasts): when it meets the tolerance, the true residual is checked
+    // and CG restarted from it, at most twice.
+    bool breakdown = false;
+    for (int restart = 0;; ++restart) {
       precondition();
-      const double rz_new = dot(0, "pr", "pz");
-      const double beta = rz_new / rz;
-      rz = rz_new;
-      parallel_for("pcg_direction", interior(g), [=](int i, int j, int k) { pp(i, j, k) = pz(i, j, k) + beta * pp(i, j, k); });
+      parallel_for("pcg_p0", interior(g), [=](int i, int j, int k) { pp(i, j, k) = pz(i, j, k); });
+      double rz = dot(0, "pr", "pz");
+      while (st.relres > opt_.tol && st.iterations < opt_.max_iterations) {
+        refresh_periodic(0, "pp");
+        const ConstView ppc = pp;
+        parallel_for("pcg_apply", interior(g), [=](int i, int j, int k) { pq(i, j, k) = poisson::apply(K, diag, ppc, i, j, k); });
+        const double pAp = dot(0, "pp", "pq");
+        if (!(pAp > 0)) {
+          st.message = "MG-PCG breakdown: p.Ap = " + std::to_string(pAp);
+          breakdown = true;
+          break;
+        }
+        const double alpha = rz / pAp;
+        parallel_for("pcg_update", interior(g), [=](int i, int j, int k) {
+          x(i, j, k) += alpha * pp(i, j, k);
+          pr(i, j, k) -= alpha * pq(i, j, k);
+        });
+        project("pr");
+        st.relres = norm(0, "pr") / bnorm;
+        st.history.push_back(st.relres);
+        ++st.iterations;
+        if (st.relres <= opt_.tol || diverged(st.relres)) break;
+        precondition();
+        const double rz_new = dot(0, "pr", "pz");
+        const double beta = rz_new / rz;
+        rz = rz_new;
+        parallel_for("pcg_direction", interior(g), [=](int i, int j, int k) { pp(i, j, k) = pz(i, j, k) + beta * pp(i, j, k); });
+      }
+
+      // Back to the true problem: u = x, rhs restored, true residual.
+      fine_rhs(f);
+      if (singular_) project("rhs");
+      const View uf = L.v("u");
+      parallel_for("pcg_out", interior(g), [=](int i, int j, int k) { uf(i, j, k) = x(i, j, k); });
+      residual(0);
+      st.relres = norm(0, "res") / bnorm;
+      if (st.relres <= opt_.tol || breakdown || restart == 2 || st.iterations >= opt_.max_iterations ||
+          diverged(st.relres))
+        break;
+      parallel_for("pcg_restart", interior(g), [=](int i, int j, int k) { pr(i, j, k) = res(i, j, k); });
     }
-    // Back to the true problem: u = x, rhs restored, true residual.
-    fine_rhs(f);
-    if (singular_) project("rhs");
-    const View uf = L.v("u");
-    parallel_for("pcg_out", interior(g), [=](int i, int j, int k) { uf(i, j, k) = x(i, j, k); });
-    residual(0);
-    st.relres = norm(0, "res") / bnorm;
   }
 
   st.converged = st.relres <= opt_.tol;
