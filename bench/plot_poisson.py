@@ -13,9 +13,11 @@ import matplotlib.pyplot as plt
 path = sys.argv[1]
 rows = list(csv.DictReader(open(path)))
 panels = sorted({(int(r["dim"]), r["coef"]) for r in rows})
-fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), constrained_layout=True, squeeze=False)
+cols = 2 if len(panels) > 1 else 1
+nrows = (len(panels) + cols - 1) // cols
+fig, axes = plt.subplots(nrows, cols, figsize=(7.5 * cols, 5.2 * nrows), constrained_layout=True, squeeze=False)
 style = {"mg": "o-", "mg-fmg": "o--", "mgpcg": "s-", "mgpcg-fmg": "s--", "eigen-iccg": "x-"}
-for ax, (dim, coef) in zip(axes[0], panels):
+for ax, (dim, coef) in zip(axes.flat, panels):
     series = defaultdict(list)
     for r in rows:
         if int(r["dim"]) == dim and r["coef"] == coef:
@@ -30,7 +32,7 @@ for ax, (dim, coef) in zip(axes[0], panels):
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("max |u - u_exact|")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, ncol=2)
 png = path[:-4] + ".png" if path.endswith(".csv") else path + ".png"
 fig.savefig(png, dpi=110)
 print(f"wrote {png}")

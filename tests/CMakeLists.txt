@@ -25,3 +25,12 @@ foreach(t check_exit_codes run_outputs interrupt_restart keys_doc bad_inputs)
            ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.${t} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The benchmarks run (tiny sizes; correctness of their output only, no timing asserted).
+if(SLURRY_BENCH)
+  add_test(NAME bench.poisson_smoke
+           COMMAND ${BASH} -c "$<TARGET_FILE:bench_poisson> --dim 2 --n 32 --coef jump6 --solver mgpcg --csv $<TARGET_FILE_DIR:bench_poisson>/../smoke/poisson.csv && grep -q '^mgpcg,2,32,jump6,' $<TARGET_FILE_DIR:bench_poisson>/../smoke/poisson.csv")
+  add_test(NAME bench.parallel_smoke
+           COMMAND ${BASH} -c "$<TARGET_FILE:bench_parallel> --n 65536 --reps 1 --csv $<TARGET_FILE_DIR:bench_parallel>/../smoke/parallel.csv && grep -q '^laplacian_2d,parallel_for,2,' $<TARGET_FILE_DIR:bench_parallel>/../smoke/parallel.csv")
+  set_tests_properties(bench.poisson_smoke bench.parallel_smoke PROPERTIES TIMEOUT 120)
+endif()
