@@ -86,7 +86,9 @@ struct Problem {
     b.face.fill(PoissonBcType::dirichlet);
     return b;
   }
-  void boundary_data(Multigrid& mg) const {
+  // Coefficients and the exact solution's Dirichlet data into a solver (set-up, timed by callers).
+  void configure(Multigrid& mg) const {
+    mg.set_coefficients(s["a"].view(), s["bx"].view(), s["by"].view(), c.dim == 3 ? ConstView(s["bz"].view()) : ConstView{});
     const PoissonLaw law = c.law();
     for (int f = 0; f < 2 * c.dim; ++f) mg.set_boundary_data(f, [law](double x, double y, double z) { return law.exact(x, y, z); });
   }
@@ -134,9 +136,7 @@ Row run_slurry(const PoissonCase& c, bool pcg, bool fmg, double tol, int threads
   o.max_iterations = 500;
   const double t0 = now();
   Multigrid mg(p.grid, p.bc(), o);
-  mg.set_coefficients(p.s["a"].view(), p.s["bx"].view(), p.s["by"].view(),
-                      c.dim == 3 ? ConstView(p.s["bz"].view()) : ConstView{});
-  p.boundary_data(mg);
+  p.configure(mg);
   const double t1 = now();
   const SolveStats st = mg.solve(p.s["u"].view(), p.s["f"].view());
   const double t2 = now();
@@ -154,9 +154,7 @@ Row run_eigen(const PoissonCase& c, double tol) {
   Problem p(c);
   Row r{"eigen-iccg", c, 1};
   Multigrid mg(p.grid, p.bc(), {});
-  mg.set_coefficients(p.s["a"].view(), p.s["bx"].view(), p.s["by"].view(),
-                      c.dim == 3 ? ConstView(p.s["bz"].view()) : ConstView{});
-  p.boundary_data(mg);
+  p.configure(mg);
   std::vector<double> rhs;
   mg.assemble_rhs(p.s["f"].view(), rhs);
   const double t0 = now();
@@ -189,9 +187,7 @@ Row run_hypre(const PoissonCase& c, const std::string& which, double tol, int ra
   Problem p(c);
   Row r{"hypre-" + which + (ranks > 1 ? "-np" + std::to_string(ranks) : ""), c, 1};
   Multigrid mg(p.grid, p.bc(), {});
-  mg.set_coefficients(p.s["a"].view(), p.s["bx"].view(), p.s["by"].view(),
-                      c.dim == 3 ? ConstView(p.s["bz"].view()) : ConstView{});
-  p.boundary_data(mg);
+  p.configure(mg);
   std::vector<double> rhs;
   mg.assemble_rhs(p.s["f"].view(), rhs);
   const PeerResult h = hypre_solve(which, mg, p.grid, rhs, tol);
