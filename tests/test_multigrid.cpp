@@ -199,13 +199,13 @@ void convergence(const Case& c, const MultigridOptions& opt = {}) {
     Multigrid mg(p.grid, c.bc, o);
     setup(p, mg, c.m, c.bc, c.a_scale);
     const SolveStats st = mg.solve(p.s["u"].view(), p.s["f"].view());
-    INFO(c.name << " n=" << n << ": " << st.message);
+    INFO(std::string(c.name) << " n=" << n << ": " << st.message);
     REQUIRE(st.converged);
     errs.push_back(error(p, c.m, mg.singular()));
   }
   for (std::size_t i = 1; i < errs.size(); ++i) {
     const double order = std::log2(errs[i - 1] / errs[i]);
-    MESSAGE(c.name << ": error " << errs[i] << " at n=" << c.grids[i] << ", order " << order);
+    MESSAGE(std::string(c.name) << ": error " << errs[i] << " at n=" << c.grids[i] << ", order " << order);
     CHECK(order > 1.8);
     CHECK(order < 2.3);
   }

@@ -1,0 +1,121 @@
+#include "solvers/face_projection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.hpp"
+
+namespace slurry {
+
+namespace {
+Box cells(const Grid& g) {
+  Box b;
+  b.hi = g.n;
+  return b;
+}
+
+// Outward net flux sum_f A_f U_f of cell (i, j, k).
+inline double net_outflow(const Grid& g, ConstView ux, ConstView uy, ConstView uz, int i, int j, int k) {
+  double d = g.face_area(0, i + 1, j, k) * ux(i + 1, j, k) - g.face_area(0, i, j, k) * ux(i, j, k) +
+             g.face_area(1, i, j + 1, k) * uy(i, j + 1, k) - g.face_area(1, i, j, k) * uy(i, j, k);
+  if (g.dim == 3) d += g.face_area(2, i, j, k + 1) * uz(i, j, k + 1) - g.face_area(2, i, j, k) * uz(i, j, k);
+  return d;
+}
+}  // namespace
+
+PoissonBc pressure_bc(const BoundarySet& velocity_bc, int dim) {
+  PoissonBc p;
+  for (int f = 0; f < 6; ++f) {
+    const BcType t = velocity_bc.face[std::size_t(f)].type;
+    p.face[std::size_t(f)] = f / 2 >= dim          ? PoissonBcType::periodic
+                             : t == BcType::periodic ? PoissonBcType::periodic
+                             : t == BcType::outflow  ? PoissonBcType::dirichlet
+                                                     : PoissonBcType::neumann;
+  }
+  return p;
+}
+
+FaceProjection::FaceProjection(const Grid& grid, const BoundarySet& velocity_bc, MultigridOptions options)
+    : grid_(Grid::make(grid.geometry, grid.n, grid.lo, grid.hi, 1)), pbc_(pressure_bc(velocity_bc, grid.dim)),
+      mg_(std::make_unique<Multigrid>(grid_, pbc_, options)), work_(grid_) {
+  for (const char* n : {"zero", "rhs", "mask", "bx", "by"}) work_.add(n, "");
+  if (grid_.dim == 3) work_.add("bz", "");
+}
+
+void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstView beta_z, ConstView mask) {
+  const Grid g = grid_;
+  const View m = work_["mask"].view();
+  const bool has_mask = mask.p != nullptr;
+  parallel_for("proj_mask", cells(g), [=](int i, int j, int k) { m(i, j, k) = has_mask ? (mask(i, j, k) > 0.5 ? 1.0 : 0.0) : 1.0; });
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView in = d == 0 ? beta_x : d == 1 ? beta_y : beta_z;
+    const View out = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
+    Box faces = cells(g);
+    faces.hi[d] += 1;
+    // On a periodic direction face n is face 0: both take face 0's value, as the solver does.
+    const bool periodic = pbc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
+    const int n = g.n[d];
+    parallel_for("proj_beta", faces, [=](int i, int j, int k) {
+      int src[3] = {i, j, k};
+      if (periodic && src[d] == n) src[d] = 0;
+      out(i, j, k) = in(src[0], src[1], src[2]);
+    });
+  }
+  mg_->set_coefficients(work_["zero"].view(), work_["bx"].view(), work_["by"].view(),
+                        g.dim == 3 ? work_["bz"].cview() : ConstView{}, mask);
+}
+
+SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
+  const Grid g = grid_;
+  // f = -D / V, so that the multigrid's V f is -D.
+  const View rhs = work_["rhs"].view();
+  parallel_for("proj_divergence", cells(g), [=](int i, int j, int k) {
+    rhs(i, j, k) = -net_outflow(g, ux, uy, uz, i, j, k) / g.cell_volume(i, j, k);
+  });
+  const SolveStats st = mg_->solve(phi, work_["rhs"].view());
+
+  // Correct every face the solver's operator couples: interior and periodic faces, and Dirichlet
+  // (outflow) boundary faces where phi = 0 half a cell away. Ghosts of phi: periodic copies.
+  for (int d = 0; d < g.dim; ++d) {
+    const int n = g.n[d];
+    const bool periodic = pbc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
+    const bool dir_lo = pbc_.face[std::size_t(2 * d)] == PoissonBcType::dirichlet;
+    const bool dir_hi = pbc_.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet;
+    const ConstView beta = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
+    const View u = d == 0 ? ux : d == 1 ? uy : uz;
+    const ConstView p = phi, m = work_["mask"].view();
+    Box faces = cells(g);
+    faces.hi[d] += 1;
+    parallel_for("proj_correct", faces, [=](int i, int j, int k) {
+      int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+      lo[d] -= 1;
+      const int f = hi[d];
+      double grad;  // faces touching a solid cell are walls: open = 0
+      if (f > 0 && f < n) {
+        grad = m(lo[0], lo[1], lo[2]) * m(hi[0], hi[1], hi[2]) * (p(hi[0], hi[1], hi[2]) - p(lo[0], lo[1], lo[2])) / g.h[d];
+      } else if (periodic) {
+        lo[d] = n - 1;
+        hi[d] = 0;
+        grad = m(lo[0], lo[1], lo[2]) * m(hi[0], hi[1], hi[2]) * (p(hi[0], hi[1], hi[2]) - p(lo[0], lo[1], lo[2])) / g.h[d];
+      } else if (f == 0 && dir_lo) {
+        grad = m(hi[0], hi[1], hi[2]) * 2.0 * (p(hi[0], hi[1], hi[2]) - 0.0) / g.h[d];
+      } else if (f == n && dir_hi) {
+        lo[d] = n - 1;
+        grad = m(lo[0], lo[1], lo[2]) * 2.0 * (0.0 - p(lo[0], lo[1], lo[2])) / g.h[d];
+      } else {
+        return;  // prescribed normal velocity: not corrected
+      }
+      u(i, j, k) -= beta(i, j, k) * grad;
+    });
+  }
+  return st;
+}
+
+double FaceProjection::max_divergence(ConstView ux, ConstView uy, ConstView uz) const {
+  const Grid g = grid_;
+  return parallel_reduce(
+      "proj_max_div", cells(g), 0.0, [](double a, double b) { return std::max(a, b); },
+      [=](int i, int j, int k) { return std::fabs(net_outflow(g, ux, uy, uz, i, j, k)) / g.cell_volume(i, j, k); });
+}
+
+}  // namespace slurry

@@ -1,0 +1,46 @@
+#pragma once
+// Exact (MAC) projection of face velocities: the first piece of the projection method of
+// DESIGN §3, on which the incompressible solvers build.
+//
+// Given face velocities U* (U_d(i, j, k) on the low face of cell (i, j, k), as in
+// kernels/advection_kernels.hpp) and a face coefficient beta = 1/rho, find phi with
+//   sum_f C_f (phi_c - phi_nb) = -D_c,   D_c = sum_f A_f U*_f (outward),   C_f = A_f beta_f / h,
+// (the multigrid's operator with a = 0, b = beta) and correct U_f = U*_f - beta_f (dphi/dn)_f.
+// The corrected face velocities are divergence-free to the solver's tolerance: sum_f A_f U_f is
+// the solver's residual. phi is dt times the pressure when U* is a predicted velocity.
+//
+// Boundaries follow the velocity's boundary types: walls and inflows (no_slip, free_slip, axis,
+// inflow, dirichlet, neumann) prescribe the normal velocity, so phi is Neumann there and those
+// boundary faces are not corrected; outflow is phi = 0 (Dirichlet); periodic is periodic. A closed
+// domain makes the problem singular: the net boundary inflow must vanish, and an incompatible part
+// is removed and reported by the solver (SolveStats::incompatibility).
+
+#include <memory>
+
+#include "core/boundary.hpp"
+#include "core/field.hpp"
+#include "core/grid.hpp"
+#include "solvers/multigrid.hpp"
+
+namespace slurry {
+
+PoissonBc pressure_bc(const BoundarySet& velocity_bc, int dim);
+
+class FaceProjection {
+ public:
+  FaceProjection(const Grid& grid, const BoundarySet& velocity_bc, MultigridOptions options = {});
+  // beta = 1/rho on faces [m^3/kg]; an empty bz in 2-D; mask as for the multigrid.
+  void set_coefficient(ConstView beta_x, ConstView beta_y, ConstView beta_z, ConstView mask = {});
+  // Projects (ux, uy, uz) in place; phi is the initial guess in and the potential out.
+  SolveStats project(View ux, View uy, View uz, View phi);
+  // max over cells of |sum_f A_f U_f| / V [1/s]: the discrete divergence.
+  double max_divergence(ConstView ux, ConstView uy, ConstView uz) const;
+
+ private:
+  Grid grid_;
+  PoissonBc pbc_;
+  std::unique_ptr<Multigrid> mg_;
+  FieldStore work_;  // "zero" (a), "rhs", "mask", "bx", "by", "bz" (beta in the solver's layout)
+};
+
+}  // namespace slurry
