@@ -14,7 +14,10 @@
 
 using namespace slurry;
 
-// Counts heap allocations, to show that a solve makes none.
+// Counts heap allocations, to show that a solve makes none. The replacement operators pair
+// malloc with free by design; GCC's mismatch heuristic does not see that they replace the
+// global ones.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 static std::atomic<long> g_allocations{0};
 void* operator new(std::size_t n) {
   ++g_allocations;
