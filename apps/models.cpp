@@ -2,6 +2,7 @@
 
 #include "apps/advect_scene.hpp"
 #include "apps/common_keys.hpp"
+#include "apps/ns_scene.hpp"
 
 namespace slurry {
 
@@ -9,6 +10,8 @@ const std::vector<ModelEntry>& model_registry() {
   static const std::vector<ModelEntry> registry = {
       {"advect", "passive scalar advected by a prescribed velocity (verification, demo)", advect_schema,
        make_advect},
+      {"ns", "single-fluid incompressible Navier-Stokes by projection (Taylor-Green verification; issue 4 in progress)",
+       ns_schema, make_ns},
   };
   return registry;
 }

@@ -150,9 +150,11 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
 
 SolveStats NsStepper::step(double dt) {
   stage(vel_, stage_, dt, 0.0);
-  const SolveStats st = stage(stage_, next_, dt, 0.5);
+  return stage(stage_, next_, dt, 0.5);
+}
+
+void NsStepper::commit() {
   for (std::size_t d = 0; d < vel_.size(); ++d) s_.swap(vel_[d], next_[d]);
-  return st;
 }
 
 }  // namespace slurry

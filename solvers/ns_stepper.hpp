@@ -37,8 +37,12 @@ class NsStepper {
   NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options);
   // Largest stable dt for CFL number cfl (advection) and the explicit viscous limit.
   double stable_dt(double cfl) const;
-  // Advances the velocity from t to t + dt in place; returns the last projection's stats.
+  // Advances the velocity from t to t + dt into the candidate fields (candidates()); commit()
+  // makes them current, so a caller that finds them broken keeps the last good state.
   SolveStats step(double dt);
+  const std::vector<std::string>& velocity() const { return vel_; }
+  const std::vector<std::string>& candidates() const { return next_; }
+  void commit();
   // Makes the initial velocity discretely compatible (one approximate projection).
   SolveStats project_initial();
 

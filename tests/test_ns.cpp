@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+#include <map>
+
+#include "apps/driver.hpp"
 #include "core/boundary.hpp"
 #include "solvers/ns_stepper.hpp"
 
@@ -41,7 +45,10 @@ TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction
   const int steps = int(std::ceil(t_end / dt0));
   const double dt = t_end / steps;
   bool ok = true;
-  for (int s_ = 0; s_ < steps; ++s_) ok = ns.step(dt).converged && ok;
+  for (int s_ = 0; s_ < steps; ++s_) {
+    ok = ns.step(dt).converged && ok;
+    ns.commit();
+  }
   const double decay = std::exp(-2 * nu * t_end);
   const ConstView uu = s["u"].view(), vv = s["v"].view();
   double e = 0;
@@ -73,4 +80,31 @@ TEST_CASE("ns.taylor_green_second_order_in_space") {
     CHECK(o2 > 1.8);
     CHECK(o2 < 3.2);
   }
+}
+
+TEST_CASE("ns.taylor_green_scene_and_cfl_blowup") {
+  // The shipped scene through the driver; then the same scene with a fixed dt far past the
+  // explicit limits: the blow-up must be detected and named, and the adaptive dt survives.
+  const std::string scene = std::string(SLURRY_SOURCE_DIR) + "/scenes/taylor_green.toml";
+  const auto dir = std::filesystem::temp_directory_path() / "slurry_test_ns_scene";
+  std::filesystem::remove_all(dir);
+  auto run = [&](const std::vector<std::string>& sets, const std::string& out) {
+    LoadedScene l = load_scene_file(scene, sets);
+    RunOptions opt;
+    opt.out_dir = (dir / out).string();
+    opt.quiet = true;
+    const RunOutcome o = run_scene(l, opt);
+    std::map<std::string, double> r;
+    for (const auto& x : l.model->results(o.t)) r[x.name] = x.value;
+    return std::make_pair(o, r);
+  };
+  const auto [ok, r] = run({"grid.n=[32,32]", "output.interval=0"}, "ok");
+  REQUIRE(ok.code == exit_ok);
+  CHECK(r.at("unconverged_pressure_solves") == 0.0);
+  CHECK(r.at("taylor_green_error_max") < 5e-3);
+  const auto [bad, r2] = run({"grid.n=[32,32]", "output.interval=0", "time.dt=0.8", "time.t_end=40"}, "bad");
+  MESSAGE(bad.message);
+  CHECK(bad.code == exit_blowup);
+  CHECK((bad.message.find("field 'u'") != std::string::npos || bad.message.find("field 'v'") != std::string::npos));
+  CHECK(std::filesystem::exists(dir / "bad" / "last_good.h5"));
 }
