@@ -112,7 +112,10 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
 
 SolveStats NsStepper::project_initial() { return approximate_projection(vel_); }
 
-// out = w_old u^n + (1 - w_old) (in + dt F(in)), then projected.
+// out = w_old u^n + (1 - w_old) (in + dt P F(in)): the tendency F (advection and viscosity) is
+// projected, not the velocity. Projecting the whole velocity at every stage instead re-applies
+// the (not idempotent) approximate projection to u and costs the method its second order in time
+// (measured: order 0.99; test ns.taylor_green_second_order_in_time).
 SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vector<std::string>& out, double dt,
                              double w_old) {
   const Grid g = s_.grid();
@@ -121,21 +124,20 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
   proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi"].view());
   const ConstView ux = s_["U_adv_x"].view(), uy = s_["U_adv_y"].view();
   const ConstView uz = g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{};
-  const double nu = opt_.nu, w_new = 1.0 - w_old;
+  const double nu = opt_.nu;
   for (int d = 0; d < g.dim; ++d) {
     fill_ghosts(s_[in[std::size_t(d)]].view(), g, bc_, role(d));
-    const ConstView q = s_[in[std::size_t(d)]].view(), q0 = s_[vel_[std::size_t(d)]].view();
+    const ConstView q = s_[in[std::size_t(d)]].view();
     const View o = s_[out[std::size_t(d)]].view();
     auto kernel = [=](auto tag, int i, int j, int k) {
       constexpr Reconstruction R = decltype(tag)::value;
       double lap = (q(i + 1, j, k) - 2 * q(i, j, k) + q(i - 1, j, k)) / (g.h[0] * g.h[0]) +
                    (q(i, j + 1, k) - 2 * q(i, j, k) + q(i, j - 1, k)) / (g.h[1] * g.h[1]);
       if (g.dim == 3) lap += (q(i, j, k + 1) - 2 * q(i, j, k) + q(i, j, k - 1)) / (g.h[2] * g.h[2]);
-      const double euler = q(i, j, k) + dt * (advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + nu * lap);
-      o(i, j, k) = w_old * q0(i, j, k) + w_new * euler;
+      o(i, j, k) = advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + nu * lap;
     };
     auto launch = [&](auto tag) {
-      parallel_for("ns_stage", cells(g), [=](int i, int j, int k) { kernel(tag, i, j, k); });
+      parallel_for("ns_tendency", cells(g), [=](int i, int j, int k) { kernel(tag, i, j, k); });
     };
     switch (opt_.advection) {
       case Reconstruction::upwind: launch(std::integral_constant<Reconstruction, Reconstruction::upwind>{}); break;
@@ -145,7 +147,18 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
       case Reconstruction::central: launch(std::integral_constant<Reconstruction, Reconstruction::central>{}); break;
     }
   }
-  return approximate_projection(out);
+  // The tendency's face average is projected exactly, its cells approximately; with no normal
+  // flow through walls the tendency's boundary faces are 0 as well.
+  const SolveStats st = approximate_projection(out);
+  const double w_new = 1.0 - w_old;
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView q = s_[in[std::size_t(d)]].view(), q0 = s_[vel_[std::size_t(d)]].view();
+    const View o = s_[out[std::size_t(d)]].view();
+    parallel_for("ns_stage_update", cells(g), [=](int i, int j, int k) {
+      o(i, j, k) = w_old * q0(i, j, k) + w_new * (q(i, j, k) + dt * o(i, j, k));
+    });
+  }
+  return st;
 }
 
 SolveStats NsStepper::step(double dt) {

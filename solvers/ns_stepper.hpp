@@ -2,14 +2,13 @@
 // Incompressible Navier-Stokes, single fluid of constant density and viscosity, on Cartesian
 // grids: the first stepper of issue 4 (DESIGN §3), built from the pieces it names.
 //
-// Each SSP-RK2 stage (Shu & Osher) advances the cell-centred velocity u by
-//   u* = u + dt ( -div(U u) + nu lap u ),
-// where U are face velocities interpolated from u and made exactly divergence-free by the face
-// projection (so advection is conservative and bounded by the TVD reconstruction), then projects
-// u* approximately: face velocities averaged from u* are projected exactly, and each cell
-// velocity takes the average of the corrections of its two faces in each direction (Almgren,
-// Bell & Szymczak 1996). The cell velocity is divergence-free to O(h^2); the face velocities used
-// for transport exactly.
+// Each SSP-RK2 stage (Shu & Osher) advances the cell-centred velocity u by the projected
+// tendency: F = -div(U u) + nu lap u, where U are face velocities interpolated from u and made
+// exactly divergence-free by the face projection (so advection is conservative and bounded by the
+// TVD reconstruction); F is projected approximately (Almgren, Bell & Szymczak 1996): its face
+// average is projected exactly and each cell takes the average of the corrections of its two
+// faces in each direction. The cell velocity is divergence-free to O(h^2), the face velocities
+// used for transport exactly; phi is the pressure over the density.
 //
 // Not yet here (issue 4): variable density and viscosity, implicit viscosity through the
 // multigrid, gravity, the axisymmetric swirl terms, two fluids, masks, adaptive dt.
