@@ -2,6 +2,7 @@
 // Running scenes from tests: a scene text plus overrides, run quietly to its end.
 
 #include <filesystem>
+#include <unistd.h>
 #include <map>
 #include <string>
 #include <vector>
@@ -11,8 +12,25 @@
 
 namespace slurry::test {
 
+// A fresh folder per test process: ctest runs test cases in parallel, and two cases of one file
+// (or the Release and Sanitize suites) must never share one.
+// They are removed when the process ends.
+struct ScratchDirs {
+  std::vector<std::filesystem::path> made;
+  ~ScratchDirs() {
+    std::error_code ec;
+    for (const auto& p : made) std::filesystem::remove_all(p, ec);
+  }
+};
+inline ScratchDirs& scratch_dirs() {
+  static ScratchDirs dirs;
+  return dirs;
+}
+
 inline std::filesystem::path scratch_dir(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("slurry_test_" + name);
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("slurry_test_" + name + "_" + std::to_string(::getpid()));
+  scratch_dirs().made.push_back(p);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <map>
+#include <unistd.h>
 
 #include "apps/driver.hpp"
 #include "core/boundary.hpp"
@@ -86,7 +87,7 @@ TEST_CASE("ns.taylor_green_scene_and_cfl_blowup") {
   // The shipped scene through the driver; then the same scene with a fixed dt far past the
   // explicit limits: the blow-up must be detected and named, and the adaptive dt survives.
   const std::string scene = std::string(SLURRY_SOURCE_DIR) + "/scenes/taylor_green.toml";
-  const auto dir = std::filesystem::temp_directory_path() / "slurry_test_ns_scene";
+  const auto dir = std::filesystem::temp_directory_path() / ("slurry_test_ns_scene_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   auto run = [&](const std::vector<std::string>& sets, const std::string& out) {
     LoadedScene l = load_scene_file(scene, sets);
