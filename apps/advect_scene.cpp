@@ -89,8 +89,7 @@ class AdvectModel final : public Model {
     const View c = store_["c"].view();
     const Shape s = shape_;
     const auto len = lengths();
-    Box box;
-    box.hi = g.n;
+    const Box box = cell_box(g.n);
     parallel_for("advect_initial", box, [=](int i, int j, int k) {
       c(i, j, k) = initial_value(g, s, len, {g.centre(0, i), g.centre(1, j), g.centre(2, k)});
     });
@@ -127,8 +126,7 @@ class AdvectModel final : public Model {
     std::vector<Result> r;
     const Grid g = grid_;
     const ConstView c = store_["c"].view();
-    Box box;
-    box.hi = g.n;
+    const Box box = cell_box(g.n);
     struct MinMax { double lo, hi, mass; };
     const MinMax mm = parallel_reduce(
         "advect_bounds", box, MinMax{INFINITY, -INFINITY, 0.0},

@@ -70,8 +70,7 @@ class NsModel final : public Model {
     const Grid g = grid_;
     const View u = store_["u"].view(), v = store_["v"].view();
     const double U0 = U0_, L0 = L0_, on = tg_ ? 1.0 : 0.0;
-    Box box;
-    box.hi = g.n;
+    const Box box = cell_box(g.n);
     parallel_for("ns_initial", box, [=](int i, int j, int k) {
       const double x = g.centre(0, i) / L0, y = g.centre(1, j) / L0;
       u(i, j, k) = -on * U0 * std::cos(x) * std::sin(y);
@@ -109,8 +108,7 @@ class NsModel final : public Model {
     const Grid g = grid_;
     const ConstView u = store_["u"].view(), v = store_["v"].view();
     const double decay = U0_ * std::exp(-2 * nu_ * t / (L0_ * L0_)), L0 = L0_;
-    Box box;
-    box.hi = g.n;
+    const Box box = cell_box(g.n);
     const double e = parallel_reduce(
         "ns_tg_error", box, 0.0, [](double a, double b) { return std::max(a, b); },
         [=](int i, int j, int k) {

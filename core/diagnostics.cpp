@@ -19,8 +19,7 @@ struct HealthAcc {
 
 FieldHealth field_health(ConstView f, const Grid& g) {
   const int nx = g.n[0], ny = g.n[1];
-  Box box;
-  box.hi = g.n;
+  const Box box = cell_box(g.n);
   const HealthAcc acc = parallel_reduce(
       "field_health", box, HealthAcc{},
       [](HealthAcc a, HealthAcc b) {

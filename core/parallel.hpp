@@ -82,6 +82,13 @@ struct Box {
   }
 };
 
+// The interior cells of an extent n (a Grid's n): the box most kernels run over.
+inline Box cell_box(const std::array<int, 3>& n) {
+  Box b;
+  b.hi = n;
+  return b;
+}
+
 inline constexpr std::ptrdiff_t serial_threshold = 4096;
 
 // f(idx) for idx in [0, n). `name` labels the launch for profilers.

@@ -8,11 +8,6 @@
 namespace slurry {
 
 namespace {
-Box cells(const Grid& g) {
-  Box b;
-  b.hi = g.n;
-  return b;
-}
 
 // Outward net flux sum_f A_f U_f of cell (i, j, k).
 inline double net_outflow(const Grid& g, ConstView ux, ConstView uy, ConstView uz, int i, int j, int k) {
@@ -46,11 +41,11 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
   const Grid g = grid_;
   const View m = work_["mask"].view();
   const bool has_mask = mask.p != nullptr;
-  parallel_for("proj_mask", cells(g), [=](int i, int j, int k) { m(i, j, k) = has_mask ? (mask(i, j, k) > 0.5 ? 1.0 : 0.0) : 1.0; });
+  parallel_for("proj_mask", cell_box(g.n), [=](int i, int j, int k) { m(i, j, k) = has_mask ? (mask(i, j, k) > 0.5 ? 1.0 : 0.0) : 1.0; });
   for (int d = 0; d < g.dim; ++d) {
     const ConstView in = d == 0 ? beta_x : d == 1 ? beta_y : beta_z;
     const View out = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
-    Box faces = cells(g);
+    Box faces = cell_box(g.n);
     faces.hi[d] += 1;
     // On a periodic direction face n is face 0: both take face 0's value, as the solver does.
     const bool periodic = pbc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
@@ -69,7 +64,7 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
   const Grid g = grid_;
   // f = -D / V, so that the multigrid's V f is -D.
   const View rhs = work_["rhs"].view();
-  parallel_for("proj_divergence", cells(g), [=](int i, int j, int k) {
+  parallel_for("proj_divergence", cell_box(g.n), [=](int i, int j, int k) {
     rhs(i, j, k) = -net_outflow(g, ux, uy, uz, i, j, k) / g.cell_volume(i, j, k);
   });
   const SolveStats st = mg_->solve(phi, work_["rhs"].view());
@@ -84,7 +79,7 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
     const ConstView beta = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
     const View u = d == 0 ? ux : d == 1 ? uy : uz;
     const ConstView p = phi, m = work_["mask"].view();
-    Box faces = cells(g);
+    Box faces = cell_box(g.n);
     faces.hi[d] += 1;
     parallel_for("proj_correct", faces, [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
@@ -114,7 +109,7 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
 double FaceProjection::max_divergence(ConstView ux, ConstView uy, ConstView uz) const {
   const Grid g = grid_;
   return parallel_reduce(
-      "proj_max_div", cells(g), 0.0, [](double a, double b) { return std::max(a, b); },
+      "proj_max_div", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
       [=](int i, int j, int k) { return std::fabs(net_outflow(g, ux, uy, uz, i, j, k)) / g.cell_volume(i, j, k); });
 }
 

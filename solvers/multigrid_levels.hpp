@@ -23,11 +23,7 @@ inline std::array<int, 2> transverse(int d) {
   return {0, 1};
 }
 
-inline Box interior(const Grid& g) {
-  Box b;
-  b.hi = g.n;
-  return b;
-}
+inline Box interior(const Grid& g) { return cell_box(g.n); }
 
 }  // namespace mg_detail
 

@@ -9,11 +9,6 @@
 namespace slurry {
 
 namespace {
-Box cells(const Grid& g) {
-  Box b;
-  b.hi = g.n;
-  return b;
-}
 const char* face_name3(const char* prefix, int d, std::string& buf) {
   buf = std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z");
   return buf.c_str();
@@ -50,7 +45,7 @@ double NsStepper::stable_dt(double cfl) const {
   for (int d = 0; d < g.dim; ++d) c[d] = s_[vel_[std::size_t(d)]].view();
   const ConstView cx = c[0], cy = c[1], cz = c[2];
   const double rate = parallel_reduce(
-      "ns_cfl", cells(g), 0.0, [](double a, double b) { return std::max(a, b); },
+      "ns_cfl", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
       [=](int i, int j, int k) {
         double r = std::fabs(cx(i, j, k)) / g.h[0] + std::fabs(cy(i, j, k)) / g.h[1];
         if (g.dim == 3) r += std::fabs(cz(i, j, k)) / g.h[2];
@@ -71,7 +66,7 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
     fill_ghosts(s_[cell[std::size_t(d)]].view(), g, bc_, role(d));
     const ConstView q = s_[cell[std::size_t(d)]].view();
     const View U = s_[face_name3(prefix, d, buf)].view();
-    Box faces = cells(g);
+    Box faces = cell_box(g.n);
     faces.hi[d] += 1;
     const int n = g.n[d];
     const bool periodic = bc_.periodic(d);
@@ -92,7 +87,7 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
   for (int d = 0; d < g.dim; ++d) {
     const ConstView a = s_[face_name3("U_pre_", d, buf)].view();
     const View b = s_[face_name3("U_post_", d, buf)].view();
-    Box faces = cells(g);
+    Box faces = cell_box(g.n);
     faces.hi[d] += 1;
     parallel_for("ns_copy_faces", faces, [=](int i, int j, int k) { b(i, j, k) = a(i, j, k); });
   }
@@ -101,7 +96,7 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
   for (int d = 0; d < g.dim; ++d) {
     const ConstView pre = s_[face_name3("U_pre_", d, buf)].view(), post = s_[face_name3("U_post_", d, buf)].view();
     const View q = s_[cell[std::size_t(d)]].view();
-    parallel_for("ns_cell_correction", cells(g), [=](int i, int j, int k) {
+    parallel_for("ns_cell_correction", cell_box(g.n), [=](int i, int j, int k) {
       int hi[3] = {i, j, k};
       hi[d] += 1;
       q(i, j, k) += 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
@@ -137,7 +132,7 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
       o(i, j, k) = advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + nu * lap;
     };
     auto launch = [&](auto tag) {
-      parallel_for("ns_tendency", cells(g), [=](int i, int j, int k) { kernel(tag, i, j, k); });
+      parallel_for("ns_tendency", cell_box(g.n), [=](int i, int j, int k) { kernel(tag, i, j, k); });
     };
     switch (opt_.advection) {
       case Reconstruction::upwind: launch(std::integral_constant<Reconstruction, Reconstruction::upwind>{}); break;
@@ -154,7 +149,7 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
   for (int d = 0; d < g.dim; ++d) {
     const ConstView q = s_[in[std::size_t(d)]].view(), q0 = s_[vel_[std::size_t(d)]].view();
     const View o = s_[out[std::size_t(d)]].view();
-    parallel_for("ns_stage_update", cells(g), [=](int i, int j, int k) {
+    parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) {
       o(i, j, k) = w_old * q0(i, j, k) + w_new * (q(i, j, k) + dt * o(i, j, k));
     });
   }

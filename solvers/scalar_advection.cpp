@@ -24,8 +24,7 @@ double ScalarAdvection::stable_dt(double t, double cfl) {
   const Grid& g = store_.grid();
   const ConstView ux = store_["u_face_x"].view(), uy = store_["u_face_y"].view();
   const ConstView uz = g.dim == 3 ? store_["u_face_z"].cview() : ConstView{};
-  Box box;
-  box.hi = g.n;
+  const Box box = cell_box(g.n);
   const double rate = parallel_reduce(
       "advection_rate", box, 0.0, [](double a, double b) { return std::max(a, b); },
       [=](int i, int j, int k) { return outflow_rate(g, ux, uy, uz, i, j, k); });
@@ -42,8 +41,7 @@ void ScalarAdvection::stage(const std::string& in, const std::string& out, doubl
   const ConstView uz = g.dim == 3 ? store_["u_face_z"].cview() : ConstView{};
   const View qout = store_[out].view();
   const double w_new = 1.0 - w_old;
-  Box box;
-  box.hi = g.n;
+  const Box box = cell_box(g.n);
   parallel_for("advection_stage", box, [=](int i, int j, int k) {
     const double euler = qin(i, j, k) + dt * advective_tendency<R>(g, qin, ux, uy, uz, i, j, k);
     qout(i, j, k) = w_old * qold(i, j, k) + w_new * euler;

@@ -18,6 +18,17 @@ using namespace slurry;
 
 namespace {
 
+// The Taylor-Green velocity at t = 0 (U0 = L0 = 1) into new fields "u", "v".
+void taylor_green_velocity(FieldStore& s) {
+  const Grid& g = s.grid();
+  View u = s.add("u", "m/s").view(), v = s.add("v", "m/s").view();
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) {
+      u(i, j) = -std::cos(g.centre(0, i)) * std::sin(g.centre(1, j));
+      v(i, j) = std::sin(g.centre(0, i)) * std::cos(g.centre(1, j));
+    }
+}
+
 struct TgResult {
   double error;   // max-norm velocity error at t_end
   bool converged;
@@ -27,12 +38,7 @@ TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction
   const double L = 2 * pi;
   const Grid g = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {L, L, 0}, 2);
   FieldStore s(g);
-  View u = s.add("u", "m/s").view(), v = s.add("v", "m/s").view();
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      u(i, j) = -std::cos(g.centre(0, i)) * std::sin(g.centre(1, j));
-      v(i, j) = std::sin(g.centre(0, i)) * std::cos(g.centre(1, j));
-    }
+  taylor_green_velocity(s);
   BoundarySet bc;  // periodic
   NsOptions o;
   o.nu = nu;
@@ -119,12 +125,7 @@ TEST_CASE("ns.taylor_green_second_order_in_time") {
   for (int steps : {10, 20, 40, 80}) {
     const Grid g = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {L, L, 0}, 2);
     FieldStore s(g);
-    View u = s.add("u", "m/s").view(), v = s.add("v", "m/s").view();
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        u(i, j) = -std::cos(g.centre(0, i)) * std::sin(g.centre(1, j));
-        v(i, j) = std::sin(g.centre(0, i)) * std::cos(g.centre(1, j));
-      }
+    taylor_green_velocity(s);
     NsOptions o;
     o.nu = nu;
     o.advection = Reconstruction::central;
