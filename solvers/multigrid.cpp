@@ -366,6 +366,19 @@ double Multigrid::volume_sum(int l, const std::string& field) const {
                          [=](int i, int j, int k) { return m(i, j, k) * x(i, j, k); });
 }
 
+// Removes from an integrated field (rows of the system: V f, residuals) its component along the
+// cell volumes, so that it sums to zero over the fluid: the range of the singular operator.
+void Multigrid::remove_integrated_mean(int l, const std::string& field) {
+  Level& L = *levels_[std::size_t(l)];
+  const Grid g = L.grid;
+  const double per_volume = volume_sum(l, field) / L.active_volume;
+  const ConstView m = L.c("mask");
+  const View v = L.s[field].view();
+  parallel_for("mg_remove_mean", interior(g), [=](int i, int j, int k) {
+    v(i, j, k) -= m(i, j, k) * per_volume * g.cell_volume(i, j, k);
+  });
+}
+
 // Shift a cell field (a value per cell, not integrated) to zero volume-weighted mean.
 void Multigrid::fix_constant(int l, const std::string& field) {
   Level& L = *levels_[std::size_t(l)];
@@ -410,12 +423,8 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
 
   if (singular_) {
     // Compatibility: sum of the integrated right-hand side must vanish.
-    const double total = volume_sum(0, "rhs");
-    double vol = 0;
-    for (int k = 0; k < g.n[2]; ++k)
-      for (int j = 0; j < g.n[1]; ++j)
-        for (int i = 0; i < g.n[0]; ++i) vol += m(i, j, k) * g.cell_volume(i, j, k);
-    const double per_volume = total / vol;
+    const double vol = L.active_volume;
+    const double per_volume = volume_sum(0, "rhs") / vol;
     const double bn = norm(0, "rhs");
     st.incompatibility = bn > 0 ? std::fabs(per_volume) * std::sqrt(vol) / bn : 0.0;
     if (!opt_.project_incompatible && st.incompatibility > 1e-10) {
@@ -423,10 +432,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
                    std::to_string(st.incompatibility) + "); not solved";
       return st;
     }
-    const View rhs = L.v("rhs");
-    parallel_for("mg_project", interior(g), [=](int i, int j, int k) {
-      rhs(i, j, k) -= m(i, j, k) * per_volume * g.cell_volume(i, j, k);
-    });
+    remove_integrated_mean(0, "rhs");
   }
 
   const double bnorm = norm(0, "rhs");
@@ -461,21 +467,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
         cs(I, J, K) = s;
         crhs(I, J, K) = s + cbt(I, J, K);
       });
-      if (singular_) {
-        // keep every level's problem compatible
-        const double total = volume_sum(l + 1, "rhs");
-        double vol = 0;
-        const Grid& cg = C.grid;
-        const ConstView cm = C.c("mask");
-        for (int k = 0; k < cg.n[2]; ++k)
-          for (int j = 0; j < cg.n[1]; ++j)
-            for (int i = 0; i < cg.n[0]; ++i) vol += cm(i, j, k) * cg.cell_volume(i, j, k);
-        const double pv = total / vol;
-        const Grid cgc = cg;
-        parallel_for("mg_fmg_project", interior(cg), [=](int i, int j, int k) {
-          crhs(i, j, k) -= cm(i, j, k) * pv * cgc.cell_volume(i, j, k);
-        });
-      }
+      if (singular_) remove_integrated_mean(l + 1, "rhs");  // every level's problem compatible
     }
     // Plain Gauss-Seidel in the full-multigrid pass: over-relaxation speeds up the cycles that
     // follow but leaves the pass itself at 1.8x instead of 1.3x the discretisation error.
@@ -527,15 +519,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       parallel_for("pcg_prec_out", interior(g), [=](int i, int j, int k) { pz(i, j, k) = u1(i, j, k); });
     };
     auto project = [&](const char* field) {
-      if (!singular_) return;
-      const double total = volume_sum(0, field);
-      double vol = 0;
-      for (int k = 0; k < g.n[2]; ++k)
-        for (int j = 0; j < g.n[1]; ++j)
-          for (int i = 0; i < g.n[0]; ++i) vol += m(i, j, k) * g.cell_volume(i, j, k);
-      const double pv = total / vol;
-      const View v = L.v(field);
-      parallel_for("pcg_project", interior(g), [=](int i, int j, int k) { v(i, j, k) -= m(i, j, k) * pv * g.cell_volume(i, j, k); });
+      if (singular_) remove_integrated_mean(0, field);
     };
     // The recursively updated residual drifts from the true one by round-off (visible at
     // 2048^2 and at 1e6 contrasts): when it meets the tolerance, the true residual is checked

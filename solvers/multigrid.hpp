@@ -132,6 +132,7 @@ class Multigrid {
   mg::Weights weights(int l) const;
   void solve_coarsest();
   void fix_constant(int l, const std::string& field);
+  void remove_integrated_mean(int l, const std::string& field);
   void refresh_periodic(int l, const std::string& field);
   double norm(int l, const std::string& field) const;
   double dot(int l, const std::string& a, const std::string& b) const;

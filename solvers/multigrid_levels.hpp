@@ -31,6 +31,7 @@ struct Multigrid::Level {
   Grid grid;
   FieldStore s;
   std::array<std::vector<double>, 6> data;  // boundary data on this level's faces
+  double active_volume = 0;                 // total volume of the fluid (unmasked) cells
   explicit Level(const Grid& g) : grid(g), s(g) {}
   View v(const char* name) { return s[name].view(); }
   ConstView c(const char* name) const { return s[name].view(); }

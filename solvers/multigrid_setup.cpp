@@ -284,6 +284,10 @@ void Multigrid::finish_level(int l) {
     diag(i, j, k) = dg;
     dinv(i, j, k) = 1.0 / dg;
   });
+  // The fluid volume, once per level: the singular problem's projections divide by it.
+  const ConstView mf = mm;
+  L.active_volume = parallel_reduce("mg_active_volume", interior(g), 0.0, [](double a, double b) { return a + b; },
+                                    [=](int i, int j, int k) { return mf(i, j, k) * g.cell_volume(i, j, k); });
 }
 
 // Boundary data onto every level (area-weighted means of the fine faces), and the right-hand
