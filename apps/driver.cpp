@@ -228,6 +228,12 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
       say(why);
       return {exit_interrupted, step, t, why};
     }
+    std::string why_done;
+    if (model.finished(why_done)) {
+      say(why_done + " at step " + std::to_string(step) + ", t = " + num(t) + " s");
+      if (entries.empty() || entries.back().time != t) write_output();
+      break;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last_checkpoint).count() >= oc.checkpoint_wall) {
       write_checkpoint("checkpoint.h5");
@@ -236,7 +242,8 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   }
 
   write_checkpoint("checkpoint.h5");
-  if (t < tc.t_end) say("stopped at time.max_steps = " + std::to_string(tc.max_steps) + ", t = " + num(t) + " s");
+  model.write_files(out.string());
+  if (t < tc.t_end && step >= tc.max_steps) say("stopped at time.max_steps = " + std::to_string(tc.max_steps) + ", t = " + num(t) + " s");
   const auto results = model.results(t);
   if (!results.empty()) {
     std::ostringstream csv;

@@ -46,6 +46,11 @@ class Model {
     std::string unit;
   };
   virtual std::vector<Result> results(double /*t*/) { return {}; }
+  // True once the model has reached its own stopping criterion (a steady state): the driver then
+  // ends the run as if t_end were reached. `why` says what was reached, for the log.
+  virtual bool finished(std::string& /*why*/) const { return false; }
+  // Extra result files (profiles, time series) written into the output folder at the end.
+  virtual void write_files(const std::string& /*dir*/) {}
 };
 
 }  // namespace slurry

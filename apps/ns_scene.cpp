@@ -1,9 +1,15 @@
 #include "apps/ns_scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
 
 #include "apps/common_keys.hpp"
+#include "apps/ghia1982.hpp"
+#include "core/atomic_file.hpp"
 #include "core/parallel.hpp"
 #include "solvers/ns_stepper.hpp"
 
@@ -11,106 +17,324 @@ namespace slurry {
 
 Schema ns_schema() {
   Schema s;
-  s.real("ns.nu", 1e-3, "m^2/s", "kinematic viscosity (explicit: it limits dt to h^2 / (8 nu) in 2-D)").positive();
+  s.real("ns.rho", 1.0, "kg/m^3", "density of the fluid (of the suspension with two fluids)").positive();
+  s.real("ns.mu", 1e-3, "Pa s", "dynamic viscosity of the fluid (of the suspension with two fluids)").positive();
+  s.real("ns.Re", 0.0, "1",
+         "if > 0, sets ns.mu = rho U L / Re with U the fastest wall speed and L the domain's x extent (the cavity)")
+      .non_negative();
+  s.boolean("ns.two_fluid", false, "a volume fraction alpha of suspension in air, advected by THINC/VOF");
+  s.real("ns.rho_air", 1.2, "kg/m^3", "density of the air (two fluids)").positive();
+  s.real("ns.mu_air", 1.8e-5, "Pa s", "dynamic viscosity of the air (two fluids)").positive();
+  s.real_array("ns.liquid_lo", "[]", "m", "lower corner of the box of suspension at t = 0 (two fluids)").length(0, 3);
+  s.real_array("ns.liquid_hi", "[]", "m", "upper corner of the box of suspension at t = 0 (two fluids)").length(0, 3);
+  s.real("ns.thinc_beta", 3.5, "1", "THINC interface steepness (larger is sharper)").range(0.5, 20);
+  s.real_array("ns.gravity", "[0.0, 0.0]", "m/s^2", "gravitational acceleration (axisymmetric: (g_r = 0, g_z))").length(2, 3);
+  s.boolean("ns.swirl", false, "axisymmetric grids: carry the swirl velocity u_theta (field w)");
   s.choice("ns.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central"},
            "reconstruction of the advected velocity");
-  s.choice("ns.initial", "taylor_green", {"taylor_green", "rest"},
+  s.choice("ns.viscous", "crank_nicolson", {"explicit", "backward_euler", "crank_nicolson"},
+           "viscous terms: explicit (limits dt to about h^2 / (8 nu) in 2-D) or implicit through the multigrid");
+  s.choice("ns.initial", "rest", {"taylor_green", "rest"},
            "initial velocity: the Taylor-Green vortex u = -U0 cos(x/L0) sin(y/L0), v = U0 sin(x/L0) cos(y/L0), or rest");
   s.real("ns.U0", 1.0, "m/s", "Taylor-Green amplitude").positive();
   s.real("ns.L0", 1.0, "m", "Taylor-Green length: the periodic box is 2 pi L0 wide").positive();
   s.real("ns.pressure_tol", 1e-10, "1", "relative residual of the pressure solves").range(1e-15, 1e-2);
+  s.real("ns.viscous_tol", 1e-10, "1", "relative residual of the implicit viscous solves").range(1e-15, 1e-2);
+  s.real("ns.steady_tol", 0.0, "1",
+         "if > 0, stop once max|u^{n+1} - u^n| / dt < steady_tol U^2 / L (U, L: the scene's velocity and length scales)")
+      .non_negative();
+  s.boolean("ns.centerlines", false,
+            "write centerline_u.csv (y,u along the vertical centreline) and centerline_v.csv (x,v along the horizontal one) at the end");
   return s;
 }
 
 namespace {
+
+// Linear interpolation of a cell-centred profile (positions xc, values q) at x; the wall values
+// at the two ends (x = lo, hi) close it.
+double profile_at(const std::vector<double>& xs, const std::vector<double>& q, double x) {
+  if (x <= xs.front()) return q.front();
+  if (x >= xs.back()) return q.back();
+  const auto it = std::upper_bound(xs.begin(), xs.end(), x);
+  const std::size_t b = std::size_t(it - xs.begin()), a = b - 1;
+  const double w = (x - xs[a]) / (xs[b] - xs[a]);
+  return (1 - w) * q[a] + w * q[b];
+}
 
 class NsModel final : public Model {
  public:
   explicit NsModel(Scene& scene) : grid_(read_grid(scene, 2)), store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
     bc_ = read_boundaries(scene, grid_);
-    if (grid_.axisymmetric()) scene.error("grid.geometry", "the ns scene runs on Cartesian grids (axisymmetric: issue 4)");
-    for (int f = 0; f < 2 * grid_.dim; ++f) {
-      const BcType t = bc_.face[std::size_t(f)].type;
-      if (t != BcType::periodic && t != BcType::no_slip && t != BcType::free_slip)
-        scene.error(std::string("boundary.") + face_name(f) + ".type",
-                    "the ns scene supports periodic, no_slip and free_slip faces so far");
-      if (t == BcType::no_slip && bc_.face[std::size_t(f)].velocity != std::array<double, 3>{0, 0, 0})
-        scene.error(std::string("boundary.") + face_name(f) + ".velocity", "moving walls are not supported yet");
-    }
-    nu_ = scene.get_real("ns.nu");
-    U0_ = scene.get_real("ns.U0");
-    L0_ = scene.get_real("ns.L0");
-    tg_ = scene.get_string("ns.initial") == "taylor_green";
-    cfl_ = scene.get_real("time.cfl");
-    dt_fixed_ = scene.get_real("time.dt");
-    const std::string sch = scene.get_string("ns.scheme");
     NsOptions o;
-    o.nu = nu_;
+    o.rho = scene.get_real("ns.rho");
+    o.mu = scene.get_real("ns.mu");
+    o.two_fluid = scene.get_bool("ns.two_fluid");
+    o.rho_air = scene.get_real("ns.rho_air");
+    o.mu_air = scene.get_real("ns.mu_air");
+    o.swirl = scene.get_bool("ns.swirl");
+    o.vof.beta = scene.get_real("ns.thinc_beta");
+    const auto gr = scene.get_real_array("ns.gravity");
+    for (std::size_t d = 0; d < gr.size() && d < 3; ++d) o.gravity[d] = gr[d];
+    if (gr.size() == 3 && grid_.dim == 2 && gr[2] != 0.0) scene.error("ns.gravity", "a 2-D grid has no z component");
+    const std::string sch = scene.get_string("ns.scheme");
     o.advection = sch == "upwind" ? Reconstruction::upwind : sch == "minmod" ? Reconstruction::minmod
                   : sch == "superbee" ? Reconstruction::superbee : sch == "central" ? Reconstruction::central
                                                                     : Reconstruction::van_leer;
+    const std::string vis = scene.get_string("ns.viscous");
+    o.viscous = vis == "explicit" ? ViscousScheme::explicit_euler
+                : vis == "backward_euler" ? ViscousScheme::backward_euler : ViscousScheme::crank_nicolson;
     o.pressure.pcg = true;
     o.pressure.tol = scene.get_real("ns.pressure_tol");
+    o.viscous_solver.tol = scene.get_real("ns.viscous_tol");
+    o.viscous_solver.max_iterations = 100;
+
+    if (o.swirl && !grid_.axisymmetric()) scene.error("ns.swirl", "the swirl velocity needs grid.geometry = \"axisymmetric\"");
+    for (int f = 0; f < 2 * grid_.dim; ++f) {
+      const BcType t = bc_.face[std::size_t(f)].type;
+      if (t != BcType::periodic && t != BcType::no_slip && t != BcType::free_slip && t != BcType::axis)
+        scene.error(std::string("boundary.") + face_name(f) + ".type",
+                    "the ns scene takes periodic, no_slip, free_slip and axis faces (inflow/outflow come with the mill)");
+      const auto& v = bc_.face[std::size_t(f)].velocity;
+      if (v[std::size_t(face_dir(f))] != 0.0 && t == BcType::no_slip)
+        scene.error(std::string("boundary.") + face_name(f) + ".velocity", "a wall may move only tangentially (its normal component must be 0)");
+      wall_speed_ = std::max(wall_speed_, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    }
+    L_ = grid_.hi[0] - grid_.lo[0];
+    const double Re = scene.get_real("ns.Re");
+    if (Re > 0) {
+      if (wall_speed_ <= 0) scene.error("ns.Re", "needs a moving wall (a boundary velocity) for its velocity scale");
+      if (o.two_fluid) scene.error("ns.Re", "applies to one fluid; set ns.mu for two");
+      o.mu = o.rho * wall_speed_ * L_ / Re;
+    }
+    re_ = Re;
+    liquid_lo_ = scene.get_real_array("ns.liquid_lo");
+    liquid_hi_ = scene.get_real_array("ns.liquid_hi");
+    if (o.two_fluid && (liquid_lo_.size() != std::size_t(grid_.dim) || liquid_hi_.size() != std::size_t(grid_.dim)))
+      scene.error("ns.liquid_lo", "two fluids need the box of suspension: ns.liquid_lo and ns.liquid_hi with one entry per direction");
+    if (!o.two_fluid && (!liquid_lo_.empty() || !liquid_hi_.empty()))
+      scene.error("ns.liquid_lo", "only with ns.two_fluid = true");
+    U0_ = scene.get_real("ns.U0");
+    L0_ = scene.get_real("ns.L0");
+    tg_ = scene.get_string("ns.initial") == "taylor_green";
+    if (tg_ && grid_.axisymmetric()) scene.error("ns.initial", "the Taylor-Green vortex is a Cartesian state");
+    cfl_ = scene.get_real("time.cfl");
+    dt_fixed_ = scene.get_real("time.dt");
+    steady_tol_ = scene.get_real("ns.steady_tol");
+    centerlines_ = scene.get_bool("ns.centerlines");
+    if (centerlines_ && grid_.geometry != Geometry::cartesian2) scene.error("ns.centerlines", "centreline profiles are written for 2-D Cartesian grids");
+    g_mag_ = std::sqrt(o.gravity[0] * o.gravity[0] + o.gravity[1] * o.gravity[1] + o.gravity[2] * o.gravity[2]);
     scene.throw_if_errors();
-    store_.add("u", "m/s");
-    store_.add("v", "m/s");
-    if (grid_.dim == 3) store_.add("w", "m/s");
+    opt_ = o;
+    U_ref_ = std::max({tg_ ? U0_ : 0.0, wall_speed_, std::sqrt(g_mag_ * L_)});
+    if (!(U_ref_ > 0)) U_ref_ = 1.0;
     ns_ = std::make_unique<NsStepper>(store_, bc_, o);
   }
 
   std::string name() const override { return "ns"; }
   FieldStore& fields() override { return store_; }
   std::vector<std::string> output_fields() const override {
-    return grid_.dim == 3 ? std::vector<std::string>{"u", "v", "w", "phi"} : std::vector<std::string>{"u", "v", "phi"};
+    std::vector<std::string> f = {"u", "v"};
+    if (ns_->components() == 3) f.push_back("w");
+    f.push_back("p");
+    if (opt_.two_fluid) f.push_back("alpha");
+    return f;
   }
-  std::vector<std::string> state_fields() const override { return ns_->velocity(); }
+  std::vector<std::string> state_fields() const override {
+    std::vector<std::string> f = ns_->state();
+    for (const auto& g : ns_->pressure_gradient()) f.push_back(g);
+    return f;
+  }
 
   void initialise() override {
     const Grid g = grid_;
     const View u = store_["u"].view(), v = store_["v"].view();
     const double U0 = U0_, L0 = L0_, on = tg_ ? 1.0 : 0.0;
-    const Box box = cell_box(g.n);
-    parallel_for("ns_initial", box, [=](int i, int j, int k) {
+    parallel_for("ns_initial", cell_box(g.n), [=](int i, int j, int k) {
       const double x = g.centre(0, i) / L0, y = g.centre(1, j) / L0;
       u(i, j, k) = -on * U0 * std::cos(x) * std::sin(y);
       v(i, j, k) = on * U0 * std::sin(x) * std::cos(y);
     });
+    if (opt_.two_fluid) {
+      // Exact cell fractions of the box (the overlap of each cell with it).
+      const View a = store_["alpha"].view();
+      double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+      for (int d = 0; d < g.dim; ++d) { lo[d] = liquid_lo_[std::size_t(d)]; hi[d] = liquid_hi_[std::size_t(d)]; }
+      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) {
+        const int c[3] = {i, j, k};
+        double f = 1.0;
+        for (int d = 0; d < g.dim; ++d) {
+          const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
+          f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
+        }
+        a(i, j, k) = f;
+      });
+      liquid0_ = liquid_volume();
+      if (g.dim == 2 && !g.axisymmetric()) {
+        front_a_ = liquid_hi_[0] - liquid_lo_[0];
+        front_.push_back({0.0, front_position()});
+      }
+    }
     ns_->project_initial();
   }
 
   DtLimit stable_dt(double) override {
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
-    const double dt = ns_->stable_dt(cfl_);
-    char buf[80];
-    std::snprintf(buf, sizeof buf, "advective CFL %.3g or viscous limit", cfl_);
-    return {dt, buf};
+    StableDt s = ns_->stable_dt(cfl_);
+    // A flow starting from rest (cavity, dam break) is bounded by its velocity scale first.
+    double hmin = grid_.h[0];
+    for (int d = 1; d < grid_.dim; ++d) hmin = std::min(hmin, grid_.h[d]);
+    const double dt_scale = cfl_ * hmin / (grid_.dim * U_ref_);
+    if (dt_scale < s.dt && (wall_speed_ > 0 || g_mag_ > 0) && s.dt == std::numeric_limits<double>::infinity())
+      s = {dt_scale, "advective CFL"};
+    char buf[96];
+    if (std::string(s.limit) == "advective CFL") std::snprintf(buf, sizeof buf, "advective CFL %.3g", cfl_);
+    else std::snprintf(buf, sizeof buf, "%s", s.limit);
+    return {s.dt, buf};
   }
-  void step(double, double dt) override {
+  void step(double t, double dt) override {
     last_ = ns_->step(dt);
+    t_next_ = t + dt;
     if (!last_.converged) ++unconverged_;
+    if (!ns_->last_viscous_stats().converged) ++unconverged_viscous_;
   }
   std::vector<std::pair<std::string, std::string>> candidates() const override {
     std::vector<std::pair<std::string, std::string>> c;
-    for (std::size_t d = 0; d < ns_->velocity().size(); ++d) c.push_back({ns_->velocity()[d], ns_->candidates()[d]});
+    for (std::size_t d = 0; d < ns_->state().size(); ++d) c.push_back({ns_->state()[d], ns_->candidates()[d]});
     return c;
   }
-  void commit() override { ns_->commit(); }
-  double reference_scale(const std::string&) const override { return U0_; }
+  void commit() override {
+    ns_->commit();
+    ++steps_;
+    residual_ = ns_->last_change_rate() * L_ / (U_ref_ * U_ref_);
+    if (front_a_ > 0) front_.push_back({t_next_, front_position()});
+  }
+  double reference_scale(const std::string& f) const override { return f == "alpha" ? 1.0 : U_ref_; }
+
+  bool finished(std::string& why) const override {
+    if (steady_tol_ <= 0 || steps_ < 10 || !(residual_ < steady_tol_)) return false;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "steady state: max|du/dt| L / U^2 = %.3g < ns.steady_tol = %.3g", residual_, steady_tol_);
+    why = buf;
+    return true;
+  }
 
   std::vector<Result> results(double t) override {
     std::vector<Result> r;
+    r.push_back({"steps", double(steps_), "1"});
     r.push_back({"unconverged_pressure_solves", double(unconverged_), "1"});
+    r.push_back({"unconverged_viscous_solves", double(unconverged_viscous_), "1"});
+    r.push_back({"steady_residual", residual_, "1"});
+    r.push_back({"max_speed", max_speed(), "m/s"});
+    taylor_green_results(t, r);
+    cavity_results(r);
+    couette_results(r);
+    if (opt_.two_fluid) {
+      const Grid g = grid_;
+      const ConstView a = store_["alpha"].view();
+      const double amin = parallel_reduce("alpha_min", cell_box(g.n), 1e300, [](double x, double y) { return std::min(x, y); },
+                                          [=](int i, int j, int k) { return a(i, j, k); });
+      const double amax = parallel_reduce("alpha_max", cell_box(g.n), -1e300, [](double x, double y) { return std::max(x, y); },
+                                          [=](int i, int j, int k) { return a(i, j, k); });
+      r.push_back({"alpha_min", amin, "1"});
+      r.push_back({"alpha_max", amax, "1"});
+      r.push_back({"liquid_volume_change_relative", (liquid_volume() - liquid0_) / liquid0_, "1"});
+      if (front_a_ > 0) r.push_back({"front_position", front_.back().second, "m"});
+    }
+    return r;
+  }
+
+  void write_files(const std::string& dir) override {
+    if (centerlines_) {
+      std::vector<double> ys, us, xs, vs;
+      centerline(0, ys, us);
+      centerline(1, xs, vs);
+      std::ostringstream a, b;
+      a.precision(10);
+      b.precision(10);
+      a << "y,u\n";
+      for (std::size_t q = 0; q < ys.size(); ++q) a << ys[q] << "," << us[q] << "\n";
+      b << "x,v\n";
+      for (std::size_t q = 0; q < xs.size(); ++q) b << xs[q] << "," << vs[q] << "\n";
+      write_text_atomic(dir + "/centerline_u.csv", a.str());
+      write_text_atomic(dir + "/centerline_v.csv", b.str());
+    }
+    if (front_a_ > 0) {
+      // Martin & Moyce's variables: T = t sqrt(2 g / a), Z = (front position) / a.
+      std::ostringstream o;
+      o.precision(10);
+      o << "t,x_front,T,Z\n";
+      for (const auto& [t, x] : front_)
+        o << t << "," << x << "," << t * std::sqrt(2 * g_mag_ / front_a_) << "," << (x - grid_.lo[0]) / front_a_ << "\n";
+      write_text_atomic(dir + "/front.csv", o.str());
+    }
+  }
+
+ private:
+  double liquid_volume() const {
+    const Grid g = grid_;
+    const ConstView a = store_["alpha"].view();
+    return parallel_reduce("liquid_volume", cell_box(g.n), 0.0, [](double x, double y) { return x + y; },
+                           [=](int i, int j, int k) { return a(i, j, k) * g.cell_volume(i, j, k); });
+  }
+  // The surge front: the largest x at which the bottom row holds liquid (alpha > 1/2), with the
+  // partial cell's fraction added.
+  double front_position() const {
+    const ConstView a = store_["alpha"].view();
+    // The cell right of the last full one contributes its fraction.
+    for (int i = grid_.n[0] - 1; i >= 0; --i)
+      if (a(i, 0, 0) > 0.5) {
+        const double next = i + 1 < grid_.n[0] ? a(i + 1, 0, 0) : 0.0;
+        return grid_.face(0, i + 1) + grid_.h[0] * next;
+      }
+    return grid_.lo[0];
+  }
+  double max_speed() const {
+    const Grid g = grid_;
+    const ConstView u = store_["u"].view(), v = store_["v"].view();
+    const ConstView w = store_.has("w") ? store_["w"].cview() : ConstView{};
+    const bool has_w = w.p != nullptr && ns_->components() == 3 && g.dim == 3;
+    return parallel_reduce("max_speed", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                           [=](int i, int j, int k) {
+                             double s = u(i, j, k) * u(i, j, k) + v(i, j, k) * v(i, j, k);
+                             if (has_w) s += w(i, j, k) * w(i, j, k);
+                             return std::sqrt(s);
+                           });
+  }
+  // Profile of u along the vertical centreline (dir 0: positions y, values u) or of v along the
+  // horizontal one (dir 1), averaged across the centreline when it falls on a face, with the
+  // wall values appended at both ends.
+  void centerline(int dir, std::vector<double>& pos, std::vector<double>& val) const {
+    const Grid& g = grid_;
+    const int across = dir == 0 ? 0 : 1, along = 1 - across;
+    const ConstView q = store_[dir == 0 ? "u" : "v"].view();
+    const double c = 0.5 * (g.lo[across] + g.hi[across]);
+    const double s = (c - g.lo[across]) / g.h[across] - 0.5;  // fractional cell index of the centreline
+    const int i0 = std::clamp(int(std::floor(s)), 0, g.n[across] - 2);
+    const double w = s - i0;
+    const FaceBc& lo_wall = bc_.face[std::size_t(2 * along)], &hi_wall = bc_.face[std::size_t(2 * along + 1)];
+    pos.push_back(g.lo[along]);
+    val.push_back(lo_wall.velocity[std::size_t(dir)]);
+    for (int m = 0; m < g.n[along]; ++m) {
+      const double a = dir == 0 ? q(i0, m, 0) : q(m, i0, 0), b = dir == 0 ? q(i0 + 1, m, 0) : q(m, i0 + 1, 0);
+      pos.push_back(g.centre(along, m));
+      val.push_back((1 - w) * a + w * b);
+    }
+    pos.push_back(g.hi[along]);
+    val.push_back(hi_wall.velocity[std::size_t(dir)]);
+  }
+
+  void taylor_green_results(double t, std::vector<Result>& r) const {
     const bool periodic_box = bc_.periodic(0) && bc_.periodic(1) &&
                               std::fabs(grid_.hi[0] - grid_.lo[0] - 2 * pi * L0_) < 1e-9 * L0_ &&
                               std::fabs(grid_.hi[1] - grid_.lo[1] - 2 * pi * L0_) < 1e-9 * L0_;
-    if (!tg_ || !periodic_box || grid_.dim != 2) return r;
+    if (!tg_ || !periodic_box || grid_.dim != 2 || opt_.two_fluid) return;
     const Grid g = grid_;
     const ConstView u = store_["u"].view(), v = store_["v"].view();
-    const double decay = U0_ * std::exp(-2 * nu_ * t / (L0_ * L0_)), L0 = L0_;
-    const Box box = cell_box(g.n);
+    const double nu = opt_.mu / opt_.rho;
+    const double decay = U0_ * std::exp(-2 * nu * t / (L0_ * L0_)), L0 = L0_;
     const double e = parallel_reduce(
-        "ns_tg_error", box, 0.0, [](double a, double b) { return std::max(a, b); },
+        "ns_tg_error", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
         [=](int i, int j, int k) {
           const double x = g.centre(0, i) / L0, y = g.centre(1, j) / L0;
           return std::max(std::fabs(u(i, j, k) + decay * std::cos(x) * std::sin(y)),
@@ -118,16 +342,55 @@ class NsModel final : public Model {
         });
     r.push_back({"taylor_green_error_max", e, "m/s"});
     r.push_back({"taylor_green_amplitude_exact", decay, "m/s"});
-    return r;
   }
 
- private:
+  // Against Ghia et al. on the unit square with the lid (y_hi) moving at +1 in x, Re 100 or 1000.
+  void cavity_results(std::vector<Result>& r) const {
+    const bool unit = grid_.geometry == Geometry::cartesian2 && grid_.lo[0] == 0 && grid_.lo[1] == 0 &&
+                      grid_.hi[0] == 1 && grid_.hi[1] == 1;
+    const FaceBc& lid = bc_.face[y_hi];
+    if (!unit || lid.type != BcType::no_slip || lid.velocity[0] != 1.0 || !(re_ == 100 || re_ == 1000)) return;
+    std::vector<double> ys, us, xs, vs;
+    centerline(0, ys, us);
+    centerline(1, xs, vs);
+    const auto& gu = re_ == 100 ? ghia1982::u_re100 : ghia1982::u_re1000;
+    const auto& gv = re_ == 100 ? ghia1982::v_re100 : ghia1982::v_re1000;
+    double eu = 0, ev = 0;
+    for (std::size_t q = 0; q < 17; ++q) {
+      eu = std::max(eu, std::fabs(profile_at(ys, us, ghia1982::y[q]) - gu[q]));
+      ev = std::max(ev, std::fabs(profile_at(xs, vs, ghia1982::x[q]) - gv[q]));
+    }
+    r.push_back({"ghia_u_error_max", eu, "m/s"});
+    r.push_back({"ghia_v_error_max", ev, "m/s"});
+  }
+
+  // Circular Couette flow: swirl between two no-slip cylinders (walls at x_lo, x_hi turning at
+  // their velocity[2]), periodic in z: u_theta = A r + B / r.
+  void couette_results(std::vector<Result>& r) const {
+    if (!opt_.swirl || bc_.face[x_lo].type != BcType::no_slip || bc_.face[x_hi].type != BcType::no_slip || !bc_.periodic(1)) return;
+    const double r1 = grid_.lo[0], r2 = grid_.hi[0];
+    const double v1 = bc_.face[x_lo].velocity[2], v2 = bc_.face[x_hi].velocity[2];
+    const double A = (v2 * r2 - v1 * r1) / (r2 * r2 - r1 * r1), B = (v1 - A * r1) * r1;
+    const Grid g = grid_;
+    const ConstView w = store_["w"].view();
+    const double e = parallel_reduce("couette_error", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
+                                     [=](int i, int j, int k) {
+                                       const double rc = g.centre(0, i);
+                                       return std::fabs(w(i, j, k) - (A * rc + B / rc));
+                                     });
+    r.push_back({"couette_error_max", e, "m/s"});
+  }
+
   Grid grid_;
   FieldStore store_;
   BoundarySet bc_;
-  double nu_ = 1e-3, U0_ = 1, L0_ = 1, cfl_ = 0.4, dt_fixed_ = 0;
-  bool tg_ = true;
-  long unconverged_ = 0;
+  NsOptions opt_;
+  double U0_ = 1, L0_ = 1, cfl_ = 0.4, dt_fixed_ = 0, wall_speed_ = 0, L_ = 1, re_ = 0, U_ref_ = 1, g_mag_ = 0;
+  double steady_tol_ = 0, residual_ = 1e300, liquid0_ = 0, front_a_ = 0, t_next_ = 0;
+  bool tg_ = false, centerlines_ = false;
+  long unconverged_ = 0, unconverged_viscous_ = 0, steps_ = 0;
+  std::vector<double> liquid_lo_, liquid_hi_;
+  std::vector<std::pair<double, double>> front_;
   SolveStats last_;
   std::unique_ptr<NsStepper> ns_;
 };

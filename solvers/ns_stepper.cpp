@@ -3,47 +3,264 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "core/parallel.hpp"
+#include "kernels/viscous_kernels.hpp"
 
 namespace slurry {
 
 namespace {
-const char* face_name3(const char* prefix, int d, std::string& buf) {
-  buf = std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z");
-  return buf.c_str();
+std::string face_field(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
+Box face_box(const Grid& g, int d) {
+  Box b = cell_box(g.n);
+  b.hi[d] += 1;
+  return b;
 }
-FieldRole role(int d) { return d == 0 ? FieldRole::velocity_x : d == 1 ? FieldRole::velocity_y : FieldRole::velocity_z; }
 }  // namespace
+
+// The implicit viscous solves: one multigrid per velocity component (their boundary types differ).
+struct NsStepper::Implicit {
+  Grid grid;
+  FieldStore work;
+  std::vector<std::unique_ptr<Multigrid>> mg;
+  explicit Implicit(const Grid& g) : grid(Grid::make(g.geometry, g.n, g.lo, g.hi, 1)), work(grid) {
+    for (const char* n : {"a", "rhs", "bx", "by"}) work.add(n, "");
+    if (grid.dim == 3) work.add("bz", "");
+  }
+};
+
+FieldRole NsStepper::role(int c) const {
+  const Grid& g = s_.grid();
+  if (c >= g.dim) return FieldRole::swirl;
+  return c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z;
+}
+
+ConstView NsStepper::fluid() const { return has_solid_ ? s_["fluid"].cview() : ConstView{}; }
 
 NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options)
     : s_(store), bc_(bc), opt_(options), proj_(store.grid(), bc, options.pressure) {
   const Grid& g = s_.grid();
+  if (opt_.swirl && !g.axisymmetric()) throw std::invalid_argument("swirl needs an axisymmetric grid");
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    const BcType t = bc_.face[std::size_t(f)].type;
+    if (t == BcType::inflow || t == BcType::outflow || t == BcType::dirichlet || t == BcType::neumann)
+      throw std::invalid_argument(std::string("the incompressible stepper takes periodic, no_slip, free_slip and axis faces; ") +
+                                  face_name(f) + " is " + bc_name(t));
+  }
+  nc_ = g.dim + (opt_.swirl ? 1 : 0);
+  variable_ = opt_.two_fluid;
+  theta_ = opt_.viscous == ViscousScheme::explicit_euler ? 0.0 : opt_.viscous == ViscousScheme::backward_euler ? 1.0 : 0.5;
   const char* names[3] = {"u", "v", "w"};
-  for (int d = 0; d < g.dim; ++d) {
-    vel_.push_back(names[d]);
-    stage_.push_back(std::string(names[d]) + "__stage");
-    next_.push_back(std::string(names[d]) + "__next");
-    s_.add(stage_.back(), "m/s");
-    s_.add(next_.back(), "m/s");
+  for (int c = 0; c < nc_; ++c) {
+    const std::string n = names[c];
+    vel_.push_back(n);
+    if (!s_.has(n)) s_.add(n, "m/s");
+    star_.push_back(n + "__star");
+    next_.push_back(n + "__next");
+    e1_.push_back(n + "__E1");
+    e2_.push_back(n + "__E2");
+    for (const auto* v : {&star_, &next_, &e1_, &e2_}) s_.add(v->back(), "m/s");
+    if (theta_ == 0.5) {
+      lold_.push_back(n + "__Lold");
+      s_.add(lold_.back(), "Pa/m");
+    }
   }
-  std::string buf;
+  state_ = vel_;
+  for (int d = 0; d < g.dim; ++d) gradient_.push_back(face_field("gp_", d));
   for (int d = 0; d < g.dim; ++d) {
-    s_.add(face_name3("U_adv_", d, buf), "m/s");
-    s_.add(face_name3("U_pre_", d, buf), "m/s");
-    s_.add(face_name3("U_post_", d, buf), "m/s");
-    s_.add(face_name3("beta_", d, buf), "m^3/kg");
-    for (double& v : s_[buf].storage()) v = 1.0;  // constant density: beta = 1 (phi is dt p / rho)
+    for (const char* p : {"U_adv_", "U_pre_", "U_post_"}) s_.add(face_field(p, d), "m/s");
+    s_.add(face_field("beta_", d), "m^3/kg");
+    s_.add(face_field("mu_", d), "Pa s");
+    s_.add(face_field("gp_", d), "m/s^2");
+    for (double& v : s_[face_field("beta_", d)].storage()) v = 1.0 / opt_.rho;
+    for (double& v : s_[face_field("mu_", d)].storage()) v = opt_.mu;
   }
-  s_.add("phi", "m^2/s");
+  s_.add("p", "Pa");
+  s_.add("phi_adv", "Pa s");
+  if (variable_) {
+    if (!s_.has("alpha")) s_.add("alpha", "1");
+    s_.add("alpha__next", "1");
+    s_.add("rho", "kg/m^3");
+    s_.add("mu", "Pa s");
+    state_.push_back("alpha");
+    next_.push_back("alpha__next");
+    vof_ = std::make_unique<VofAdvection>(s_, "alpha", bc_, opt_.vof);
+  }
   proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{});
+  if (theta_ > 0) {
+    implicit_ = std::make_unique<Implicit>(g);
+    for (int c = 0; c < nc_; ++c) {
+      PoissonBc pb;
+      std::array<double, 6> data{};
+      for (int f = 0; f < 6; ++f) {
+        const int e = face_dir(f);
+        const FaceBc& b = bc_.face[std::size_t(f)];
+        const bool normal = c == e && c < g.dim;
+        const double wall = c < g.dim ? b.velocity[std::size_t(c)] : b.velocity[2];
+        PoissonBcType t = PoissonBcType::neumann;
+        if (e >= g.dim || b.type == BcType::periodic) t = PoissonBcType::periodic;
+        else if (b.type == BcType::no_slip) { t = PoissonBcType::dirichlet; data[std::size_t(f)] = normal ? 0.0 : wall; }
+        else if (b.type == BcType::free_slip && normal) t = PoissonBcType::dirichlet;
+        pb.face[std::size_t(f)] = t;
+      }
+      implicit_->mg.push_back(std::make_unique<Multigrid>(implicit_->grid, pb, opt_.viscous_solver));
+      for (int f = 0; f < 2 * g.dim; ++f)
+        if (pb.face[std::size_t(f)] == PoissonBcType::dirichlet && data[std::size_t(f)] != 0.0) {
+          const double v = data[std::size_t(f)];
+          implicit_->mg.back()->set_boundary_data(f, [v](double, double, double) { return v; });
+        }
+    }
+  }
 }
 
-double NsStepper::stable_dt(double cfl) const {
+NsStepper::~NsStepper() = default;
+
+void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double omega) {
+  const Grid g = s_.grid();
+  if (solid_cells.size() != g.cells()) throw std::invalid_argument("set_solid: one flag per cell");
+  if (omega != 0.0 && !opt_.swirl) throw std::invalid_argument("a spinning solid needs the axisymmetric swirl");
+  if (!s_.has("fluid")) s_.add("fluid", "1");
+  has_solid_ = true;
+  omega_ = omega;
+  const View m = s_["fluid"].view();
+  for (double& v : s_["fluid"].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
+  const unsigned char* sc = solid_cells.data();
+  parallel_for("ns_solid", cell_box(g.n), [=](int i, int j, int k) {
+    m(i, j, k) = sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : 1.0;
+  });
+  // Periodic ghosts of the mask, so faces across a periodic boundary see the solid.
+  fill_ghosts(m, g, bc_, FieldRole::scalar);
+  proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{}, fluid());
+  last_setup_dt_ = -1.0;
+  impose_solid(vel_);
+}
+
+void NsStepper::impose_solid(const std::vector<std::string>& fields) {
+  if (!has_solid_) return;
+  const Grid g = s_.grid();
+  const ConstView m = fluid();
+  const double om = omega_;
+  for (int c = 0; c < nc_; ++c) {
+    const View q = s_[fields[std::size_t(c)]].view();
+    const bool swirl = c >= g.dim;
+    parallel_for("ns_impose_solid", cell_box(g.n), [=](int i, int j, int k) {
+      if (m(i, j, k) < 0.5) q(i, j, k) = swirl ? om * g.centre(0, i) : 0.0;
+    });
+  }
+}
+
+// rho and mu of the mixture at the mean of two alpha fields, on cells and faces; beta = 1/rho_f.
+void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_b) {
+  if (!variable_) return;
+  const Grid g = s_.grid();
+  const ConstView a = s_[alpha_a].view(), b = s_[alpha_b].view();
+  const View rho = s_["rho"].view(), mu = s_["mu"].view();
+  const double rs = opt_.rho, ra = opt_.rho_air, ms = opt_.mu, ma = opt_.mu_air;
+  parallel_for("ns_mixture", cell_box(g.n), [=](int i, int j, int k) {
+    const double al = std::clamp(0.5 * (a(i, j, k) + b(i, j, k)), 0.0, 1.0);
+    rho(i, j, k) = al * rs + (1 - al) * ra;
+    mu(i, j, k) = al * ms + (1 - al) * ma;
+  });
+  fill_ghosts(rho, g, bc_, FieldRole::scalar);
+  fill_ghosts(mu, g, bc_, FieldRole::scalar);
+  for (int d = 0; d < g.dim; ++d) {
+    const View be = s_[face_field("beta_", d)].view(), mf = s_[face_field("mu_", d)].view();
+    parallel_for("ns_face_properties", face_box(g, d), [=](int i, int j, int k) {
+      int lo[3] = {i, j, k};
+      lo[d] -= 1;
+      be(i, j, k) = 2.0 / (rho(i, j, k) + rho(lo[0], lo[1], lo[2]));
+      mf(i, j, k) = 0.5 * (mu(i, j, k) + mu(lo[0], lo[1], lo[2]));
+    });
+  }
+  proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{}, fluid());
+  last_setup_dt_ = -1.0;
+}
+
+// Face values of the in-plane components of `cell`. Interior faces: the mean of the two cells.
+// Faces where the normal velocity is prescribed (walls, solids: 0 here) get it. With `pre_too`
+// the values go to U_post_ (what the exact projection corrects) and U_pre_ gets, on prescribed
+// faces, the adjacent fluid cell's value less base_scale * base (what the approximate projection
+// corrects the cell by: the normal momentum balance at the wall); otherwise they go to
+// prefix + x/y/z.
+void NsStepper::face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
+                                const std::vector<std::string>* base, double base_scale) {
+  const Grid g = s_.grid();
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView q = s_[cell[std::size_t(d)]].view();
+    const ConstView b = base ? s_[(*base)[std::size_t(d)]].cview() : q;
+    const double bs = base ? base_scale : 0.0;
+    const View U = s_[face_field(pre_too ? "U_post_" : prefix, d)].view();
+    const View P = pre_too ? s_[face_field("U_pre_", d)].view() : View{};
+    const int n = g.n[d];
+    const bool periodic = bc_.periodic(d);
+    parallel_for("ns_face_values", face_box(g, d), [=](int i, int j, int k) {
+      int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+      const int f = hi[d];
+      if (periodic && (f == 0 || f == n)) { lo[d] = n - 1; hi[d] = 0; }
+      else lo[d] -= 1;
+      const bool lo_in = f > 0 || periodic, hi_in = f < n || periodic;
+      const bool lo_fluid = lo_in && (!masks || m(lo[0], lo[1], lo[2]) > 0.5);
+      const bool hi_fluid = hi_in && (!masks || m(hi[0], hi[1], hi[2]) > 0.5);
+      if (lo_fluid && hi_fluid) {
+        const double v = 0.5 * (q(lo[0], lo[1], lo[2]) + q(hi[0], hi[1], hi[2]));
+        U(i, j, k) = v;
+        if (pre_too) P(i, j, k) = v;
+        return;
+      }
+      U(i, j, k) = 0.0;
+      if (pre_too)
+        P(i, j, k) = lo_fluid ? q(lo[0], lo[1], lo[2]) - bs * b(lo[0], lo[1], lo[2])
+                     : hi_fluid ? q(hi[0], hi[1], hi[2]) - bs * b(hi[0], hi[1], hi[2]) : 0.0;
+    });
+  }
+}
+
+// Approximate projection of the in-plane components of `cell` (an increment or a velocity).
+SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
+                                             double base_scale, bool keep_gradient) {
+  const Grid g = s_.grid();
+  face_velocities(cell, "U_post_", true, &base, base_scale);
+  const SolveStats st = proj_.project(s_["U_post_x"].view(), s_["U_post_y"].view(),
+                                      g.dim == 3 ? s_["U_post_z"].view() : View{}, s_["p"].view());
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView pre = s_[face_field("U_pre_", d)].view(), post = s_[face_field("U_post_", d)].view();
+    const View q = s_[cell[std::size_t(d)]].view();
+    const View gp = s_[face_field("gp_", d)].view();
+    parallel_for("ns_cell_correction", cell_box(g.n), [=](int i, int j, int k) {
+      if (masks && m(i, j, k) < 0.5) return;
+      int hi[3] = {i, j, k};
+      hi[d] += 1;
+      const double c = 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
+      q(i, j, k) += c;
+      if (keep_gradient) gp(i, j, k) -= c;  // p^{n+1} = p^n + the increment found here
+    });
+  }
+  return st;
+}
+
+SolveStats NsStepper::project_initial() {
+  const Grid g = s_.grid();
+  if (variable_) {
+    properties("alpha", "alpha");
+    fill_ghosts(s_["alpha"].view(), g, bc_, FieldRole::scalar);
+  }
+  impose_solid(vel_);
+  const SolveStats st = approximate_projection(vel_, vel_, 1.0, false);
+  impose_solid(vel_);
+  return st;
+}
+
+StableDt NsStepper::stable_dt(double cfl) const {
   const Grid g = s_.grid();
   ConstView c[3];
   for (int d = 0; d < g.dim; ++d) c[d] = s_[vel_[std::size_t(d)]].view();
   const ConstView cx = c[0], cy = c[1], cz = c[2];
+  // The unsplit MUSCL advection needs the summed CFL number below its limit.
   const double rate = parallel_reduce(
       "ns_cfl", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
       [=](int i, int j, int k) {
@@ -51,88 +268,83 @@ double NsStepper::stable_dt(double cfl) const {
         if (g.dim == 3) r += std::fabs(cz(i, j, k)) / g.h[2];
         return r;
       });
-  double inv_h2 = 0;
-  for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);
-  const double viscous = 0.5 / (2.0 * opt_.nu * inv_h2);  // explicit diffusion with SSP-RK2
-  const double advective = rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity();
-  return std::min(advective, viscous);
+  StableDt out{rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity(), "advective CFL"};
+  if (variable_) {
+    // The VOF sweeps need |U| dt / h <= 1/2 per direction; face velocities can exceed cell
+    // velocities by the interpolation, so 0.4 leaves a margin.
+    double per_dir = 0.0;
+    for (int d = 0; d < g.dim; ++d) {
+      const ConstView q = c[d];
+      const double hd = g.h[d];
+      per_dir = std::max(per_dir, parallel_reduce(
+          "ns_vof_rate", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
+          [=](int i, int j, int k) { return std::fabs(q(i, j, k)) / hd; }));
+    }
+    if (per_dir > 0 && 0.4 / per_dir < out.dt) out = {0.4 / per_dir, "VOF sweep fraction 0.4"};
+  }
+  if (theta_ == 0.0) {
+    double inv_h2 = 0;
+    for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);
+    double nu = opt_.mu / opt_.rho;
+    if (variable_) nu = std::max(nu, opt_.mu_air / opt_.rho_air);
+    double hoop = 0.0;
+    if (g.axisymmetric()) hoop = 1.0 / (g.centre(0, 0) * g.centre(0, 0));
+    // Heun's method is stable for dt * (largest diffusion eigenvalue) <= 2; half of that.
+    const double visc = 1.0 / (nu * (4.0 * inv_h2 + hoop));
+    if (visc < out.dt) out = {visc, "explicit viscosity"};
+  }
+  return out;
 }
 
-// Face velocities (prefix + x/y/z) as the average of the two cells beside each face.
-void NsStepper::face_velocities(const std::vector<std::string>& cell, const char* prefix) {
+// E = -U.grad u + g + hoop terms + explicit viscous parts, per component, from the stage input.
+void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out) {
   const Grid g = s_.grid();
-  std::string buf;
-  for (int d = 0; d < g.dim; ++d) {
-    fill_ghosts(s_[cell[std::size_t(d)]].view(), g, bc_, role(d));
-    const ConstView q = s_[cell[std::size_t(d)]].view();
-    const View U = s_[face_name3(prefix, d, buf)].view();
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
-    const int n = g.n[d];
-    const bool periodic = bc_.periodic(d);
-    parallel_for("ns_face_velocity", faces, [=](int i, int j, int k) {
-      int lo[3] = {i, j, k};
-      lo[d] -= 1;
-      const int f = d == 0 ? i : d == 1 ? j : k;
-      // Walls: the normal velocity is the wall's (0 for no-slip and free-slip).
-      U(i, j, k) = (!periodic && (f == 0 || f == n)) ? 0.0 : 0.5 * (q(i, j, k) + q(lo[0], lo[1], lo[2]));
-    });
-  }
-}
-
-SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell) {
-  const Grid g = s_.grid();
-  face_velocities(cell, "U_pre_");
-  std::string buf;
-  for (int d = 0; d < g.dim; ++d) {
-    const ConstView a = s_[face_name3("U_pre_", d, buf)].view();
-    const View b = s_[face_name3("U_post_", d, buf)].view();
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
-    parallel_for("ns_copy_faces", faces, [=](int i, int j, int k) { b(i, j, k) = a(i, j, k); });
-  }
-  const SolveStats st = proj_.project(s_["U_post_x"].view(), s_["U_post_y"].view(),
-                                      g.dim == 3 ? s_["U_post_z"].view() : View{}, s_["phi"].view());
-  for (int d = 0; d < g.dim; ++d) {
-    const ConstView pre = s_[face_name3("U_pre_", d, buf)].view(), post = s_[face_name3("U_post_", d, buf)].view();
-    const View q = s_[cell[std::size_t(d)]].view();
-    parallel_for("ns_cell_correction", cell_box(g.n), [=](int i, int j, int k) {
-      int hi[3] = {i, j, k};
-      hi[d] += 1;
-      q(i, j, k) += 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
-    });
-  }
-  return st;
-}
-
-SolveStats NsStepper::project_initial() { return approximate_projection(vel_); }
-
-// out = w_old u^n + (1 - w_old) (in + dt P F(in)): the tendency F (advection and viscosity) is
-// projected, not the velocity. Projecting the whole velocity at every stage instead re-applies
-// the (not idempotent) approximate projection to u and costs the method its second order in time
-// (measured: order 0.99; test ns.taylor_green_second_order_in_time).
-SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vector<std::string>& out, double dt,
-                             double w_old) {
-  const Grid g = s_.grid();
-  // Exactly divergence-free advecting velocities from the stage's input.
-  face_velocities(in, "U_adv_");
-  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi"].view());
+  for (int c = 0; c < nc_; ++c) fill_ghosts(s_[in[std::size_t(c)]].view(), g, bc_, role(c));
   const ConstView ux = s_["U_adv_x"].view(), uy = s_["U_adv_y"].view();
   const ConstView uz = g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{};
-  const double nu = opt_.nu;
-  for (int d = 0; d < g.dim; ++d) {
-    fill_ghosts(s_[in[std::size_t(d)]].view(), g, bc_, role(d));
-    const ConstView q = s_[in[std::size_t(d)]].view();
-    const View o = s_[out[std::size_t(d)]].view();
+  viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
+  ConstView uc[3] = {};
+  for (int c = 0; c < std::min(nc_, 3); ++c) uc[c] = s_[in[std::size_t(c)]].view();
+  const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{}, muc = variable_ ? s_["mu"].cview() : ConstView{};
+  const ConstView m = fluid();
+  const bool variable = variable_, explicit_visc = theta_ == 0.0, masks = has_solid_;
+  const double rho0 = opt_.rho, mu0 = opt_.mu;
+  const std::array<double, 3> grav = opt_.gravity;
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView q = uc[c];
+    const View o = s_[out[std::size_t(c)]].view();
+    const bool swirl = c >= g.dim;
+    const bool kappa = g.axisymmetric() && (c == 0 || swirl);
+    const double gc = swirl ? 0.0 : grav[std::size_t(c)];
+    const ConstView ur = uc[0], w = opt_.swirl ? uc[g.dim] : ConstView{};
+    const bool has_swirl = opt_.swirl;
+    const double wall_omega = swirl ? omega_ : 0.0;
+    const ConstView u0 = uc[0], u1 = uc[1], u2 = uc[2];
+    const ConstView gp = swirl ? ConstView{} : s_[face_field("gp_", c)].cview();
     auto kernel = [=](auto tag, int i, int j, int k) {
       constexpr Reconstruction R = decltype(tag)::value;
-      double lap = (q(i + 1, j, k) - 2 * q(i, j, k) + q(i - 1, j, k)) / (g.h[0] * g.h[0]) +
-                   (q(i, j + 1, k) - 2 * q(i, j, k) + q(i, j - 1, k)) / (g.h[1] * g.h[1]);
-      if (g.dim == 3) lap += (q(i, j, k + 1) - 2 * q(i, j, k) + q(i, j, k - 1)) / (g.h[2] * g.h[2]);
-      o(i, j, k) = advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + nu * lap;
+      if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }
+      const double r_c = variable ? rho(i, j, k) : rho0;
+      double e = advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + gc - (swirl ? 0.0 : gp(i, j, k));
+      if (has_swirl) {
+        const double r = g.centre(0, i);
+        if (c == 0) e += w(i, j, k) * w(i, j, k) / r;          // centripetal: u_theta^2 / r
+        if (swirl) e -= ur(i, j, k) * w(i, j, k) / r;          // Coriolis-type: -u_r u_theta / r
+      }
+      double visc = 0.0;
+      if (explicit_visc) {
+        const double mu_c = variable ? muc(i, j, k) : mu0;
+        visc += viscous::diffusion(g, mu, q, m, wall_omega, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k);
+      }
+      if (variable) {
+        const ConstView comps[3] = {u0, u1, u2};
+        if (!swirl) visc += viscous::transpose_part(g, mu, comps, c, i, j, k);
+        else visc += viscous::swirl_remainder(g, mu, q, i, j, k);
+      }
+      o(i, j, k) = e + visc / r_c;
     };
     auto launch = [&](auto tag) {
-      parallel_for("ns_tendency", cell_box(g.n), [=](int i, int j, int k) { kernel(tag, i, j, k); });
+      parallel_for("ns_explicit_part", cell_box(g.n), [=](int i, int j, int k) { kernel(tag, i, j, k); });
     };
     switch (opt_.advection) {
       case Reconstruction::upwind: launch(std::integral_constant<Reconstruction, Reconstruction::upwind>{}); break;
@@ -142,27 +354,172 @@ SolveStats NsStepper::stage(const std::vector<std::string>& in, const std::vecto
       case Reconstruction::central: launch(std::integral_constant<Reconstruction, Reconstruction::central>{}); break;
     }
   }
-  // The tendency's face average is projected exactly, its cells approximately; with no normal
-  // flow through walls the tendency's boundary faces are 0 as well.
-  const SolveStats st = approximate_projection(out);
-  const double w_new = 1.0 - w_old;
-  for (int d = 0; d < g.dim; ++d) {
-    const ConstView q = s_[in[std::size_t(d)]].view(), q0 = s_[vel_[std::size_t(d)]].view();
-    const View o = s_[out[std::size_t(d)]].view();
-    parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) {
-      o(i, j, k) = w_old * q0(i, j, k) + w_new * (q(i, j, k) + dt * o(i, j, k));
+}
+
+// (1 - theta) L(u^n) for Crank-Nicolson, per component [Pa/m].
+void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
+  if (lold_.empty()) return;
+  const Grid g = s_.grid();
+  viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
+  const ConstView muc = variable_ ? s_["mu"].cview() : ConstView{};
+  const ConstView m = fluid();
+  const bool variable = variable_;
+  const double mu0 = opt_.mu, w = 1.0 - theta_;
+  for (int c = 0; c < nc_; ++c) {
+    fill_ghosts(s_[un[std::size_t(c)]].view(), g, bc_, role(c));
+    const ConstView q = s_[un[std::size_t(c)]].view();
+    const View o = s_[lold_[std::size_t(c)]].view();
+    const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
+    const double wall_omega = c >= g.dim ? omega_ : 0.0;
+    parallel_for("ns_viscous_old", cell_box(g.n), [=](int i, int j, int k) {
+      const double mu_c = variable ? muc(i, j, k) : mu0;
+      o(i, j, k) = w * (viscous::diffusion(g, mu, q, m, wall_omega, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k));
     });
   }
+}
+
+// One stage: out = u^n + dt P[(u' - u^n) / dt], where u' solves the (semi-)implicit momentum
+// equation with the stage's explicit part (E1, or the mean of E1 and E2).
+SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector, double dt) {
+  const Grid g = s_.grid();
+  const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{};
+  const bool variable = variable_;
+  const double rho0 = opt_.rho;
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
+  if (theta_ > 0 && (variable_ || dt != last_setup_dt_)) {
+    // a = rho / (theta dt) + kappa mu / r^2 (+ the half-cell wall term beside solids); b = mu.
+    Implicit& im = *implicit_;
+    for (int d = 0; d < g.dim; ++d) {
+      const ConstView in = s_[face_field("mu_", d)].view();
+      const View b = im.work[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
+      const bool periodic = bc_.periodic(d);
+      const int n = g.n[d];
+      parallel_for("ns_visc_b", face_box(g, d), [=](int i, int j, int k) {
+        int src[3] = {i, j, k};
+        if (periodic && src[d] == n) src[d] = 0;
+        b(i, j, k) = in(src[0], src[1], src[2]);
+      });
+    }
+    viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
+    const ConstView muc = variable_ ? s_["mu"].cview() : ConstView{};
+    const double mu0 = opt_.mu, th = theta_;
+    for (int c = 0; c < nc_; ++c) {
+      const View a = im.work["a"].view();
+      const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
+      parallel_for("ns_visc_a", cell_box(g.n), [=](int i, int j, int k) {
+        const double mu_c = variable ? muc(i, j, k) : mu0;
+        double wall = 0.0;
+        if (masks && m(i, j, k) > 0.5) {
+          for (int d = 0; d < g.dim; ++d) {
+            const int di = d == 0, dj = d == 1, dk = d == 2;
+            wall += (1.0 - m(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d];
+            wall += (1.0 - m(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) *
+                    g.face_area(d, i + di, j + dj, k + dk) / g.h[d];
+          }
+          wall /= g.cell_volume(i, j, k);
+        }
+        a(i, j, k) = (variable ? rho(i, j, k) : rho0) / (th * dt) + viscous::hoop_coefficient(g, mu_c, kappa, i) + wall;
+      });
+      im.mg[std::size_t(c)]->set_coefficients(im.work["a"].view(), im.work["bx"].view(), im.work["by"].view(),
+                                              g.dim == 3 ? im.work["bz"].cview() : ConstView{}, m);
+    }
+    last_setup_dt_ = dt;
+  }
+
+  visc_stats_ = SolveStats{};
+  visc_stats_.converged = true;
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView un = s_[vel_[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
+    const View o = s_[out[std::size_t(c)]].view();
+    if (theta_ == 0.0) {
+      parallel_for("ns_predict_explicit", cell_box(g.n), [=](int i, int j, int k) {
+        o(i, j, k) = un(i, j, k) + dt * (corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k));
+      });
+      continue;
+    }
+    // Right-hand side f of a u' - div(mu grad u') = f, and u^n as the initial guess.
+    Implicit& im = *implicit_;
+    const View f = im.work["rhs"].view();
+    const ConstView lo = lold_.empty() ? ConstView{} : s_[lold_[std::size_t(c)]].cview();
+    const double th = theta_;
+    const bool swirl = c >= g.dim;
+    const double om = omega_;
+    viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
+    parallel_for("ns_visc_rhs", cell_box(g.n), [=](int i, int j, int k) {
+      const double r_c = variable ? rho(i, j, k) : rho0;
+      const double e = corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k);
+      const double rhs = r_c / dt * (un(i, j, k) + dt * e) + (lo.p ? lo(i, j, k) : 0.0);
+      double wall = 0.0;  // the solid's velocity omega r_face, half a cell away
+      if (masks && swirl && m(i, j, k) > 0.5) {
+        for (int d = 0; d < g.dim; ++d) {
+          const int di = d == 0, dj = d == 1, dk = d == 2;
+          const double r_lo = d == 0 ? g.face(0, i) : g.centre(0, i), r_hi = d == 0 ? g.face(0, i + 1) : g.centre(0, i);
+          wall += (1.0 - m(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d] * om * r_lo;
+          wall += (1.0 - m(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) *
+                  g.face_area(d, i + di, j + dj, k + dk) / g.h[d] * om * r_hi;
+        }
+        wall /= g.cell_volume(i, j, k);
+      }
+      f(i, j, k) = rhs / th + wall;
+      o(i, j, k) = un(i, j, k);
+    });
+    SolveStats st = im.mg[std::size_t(c)]->solve(o, im.work["rhs"].view());
+    if (!st.converged || st.relres > visc_stats_.relres) {
+      const bool ok = visc_stats_.converged && st.converged;
+      visc_stats_ = st;
+      visc_stats_.converged = ok;
+    }
+  }
+  // W = u' / dt is projected; u' already holds the lagged pressure gradient (the explicit part),
+  // so the projection finds the pressure increment, and the corrector adds it to the pressure.
+  for (int d = 0; d < g.dim; ++d) {
+    const View o = s_[out[std::size_t(d)]].view();
+    parallel_for("ns_w", cell_box(g.n), [=](int i, int j, int k) {
+      o(i, j, k) = (masks && m(i, j, k) < 0.5) ? 0.0 : o(i, j, k) / dt;
+    });
+  }
+  const std::vector<std::string> in_plane(out.begin(), out.begin() + g.dim);
+  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, corrector);
+  for (int d = 0; d < g.dim; ++d) {
+    const View o = s_[out[std::size_t(d)]].view();
+    parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) { o(i, j, k) *= dt; });
+  }
+  impose_solid(out);
   return st;
 }
 
 SolveStats NsStepper::step(double dt) {
-  stage(vel_, stage_, dt, 0.0);
-  return stage(stage_, next_, dt, 0.5);
+  const Grid g = s_.grid();
+  // Exactly divergence-free advecting velocities from u^n.
+  face_velocities(vel_, "U_adv_", false);
+  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
+  if (variable_) {
+    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
+                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
+    properties("alpha", "alpha__next");
+  }
+  explicit_part(vel_, e1_);
+  implicit_operator_at_old(vel_);
+  stage(star_, false, dt);
+  face_velocities(star_, "U_adv_", false);
+  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
+  explicit_part(star_, e2_);
+  const SolveStats st = stage(next_, true, dt);
+
+  double rate = 0.0;
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView a = s_[vel_[std::size_t(c)]].view(), b = s_[next_[std::size_t(c)]].view();
+    rate = std::max(rate, parallel_reduce(
+        "ns_change", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+        [=](int i, int j, int k) { return std::fabs(b(i, j, k) - a(i, j, k)); }));
+  }
+  change_rate_ = rate / dt;
+  return st;
 }
 
 void NsStepper::commit() {
-  for (std::size_t d = 0; d < vel_.size(); ++d) s_.swap(vel_[d], next_[d]);
+  for (std::size_t c = 0; c < state_.size(); ++c) s_.swap(state_[c], next_[c]);
 }
 
 }  // namespace slurry

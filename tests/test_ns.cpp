@@ -41,14 +41,14 @@ TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction
   taylor_green_velocity(s);
   BoundarySet bc;  // periodic
   NsOptions o;
-  o.nu = nu;
+  o.mu = nu;
   o.advection = recon;
   o.pressure.pcg = true;
   o.pressure.tol = 1e-11;
   NsStepper ns(s, bc, o);
   ns.project_initial();
   // A fixed dt from the CFL number and the initial speed (|u| <= 1), landing on t_end.
-  const double dt0 = std::min(cfl * g.h[0] / 2.0, ns.stable_dt(cfl));
+  const double dt0 = std::min(cfl * g.h[0] / 2.0, ns.stable_dt(cfl).dt);
   const int steps = int(std::ceil(t_end / dt0));
   const double dt = t_end / steps;
   bool ok = true;
@@ -127,7 +127,7 @@ TEST_CASE("ns.taylor_green_second_order_in_time") {
     FieldStore s(g);
     taylor_green_velocity(s);
     NsOptions o;
-    o.nu = nu;
+    o.mu = nu;
     o.advection = Reconstruction::central;
     o.pressure.pcg = true;
     o.pressure.tol = 1e-12;

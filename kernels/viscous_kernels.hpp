@@ -1,0 +1,105 @@
+#pragma once
+// Viscous stress divergence of the incompressible solvers, per cell, in finite-volume form.
+//
+// The stress tau = mu (grad u + grad u^T) splits into the part each component's implicit solve
+// carries and a remainder that is always explicit (it couples components):
+//   (div tau)_d = L_d(u_d) + T_d(u),
+//   L_d(q) = div(mu grad q) - kappa_d mu q / r^2          (kappa = 1 for u_r and u_theta, else 0)
+//   T_d(u) = sum_e d/dx_e (mu d u_e / d x_d)   [ - mu u_r / r^2 for d = r ]
+//   T_theta = -(u_theta / r) d mu / dr
+// T vanishes identically when mu is constant and div u = 0 (it is mu d/dx_d (div u) there), so
+// single-fluid scenes skip it. L_d is exactly the multigrid's operator with a = kappa mu / r^2,
+// b = mu on faces, which is why the implicit solve needs nothing else.
+//
+// Face viscosities mx/my/mz sit on the low face of each cell (as face velocities do). Ghost
+// values of q must be filled (a Dirichlet wall ghost makes the face flux the half-cell one). A
+// cell beside a solid cell (fluid mask 0) sees the solid's velocity on the shared face, half a
+// cell away: at rest in the r-z plane, omega r_face in swirl.
+
+#include <cmath>
+
+#include "core/field.hpp"
+#include "core/grid.hpp"
+
+namespace slurry::viscous {
+
+struct FaceMu {
+  ConstView mx, my, mz;
+  const ConstView& operator[](int d) const { return d == 0 ? mx : d == 1 ? my : mz; }
+};
+
+// div(mu grad q) at cell (i, j, k) [field unit * Pa / m^2]; `fluid` may be empty (no solids).
+// omega: the solids' spin [rad/s] for the swirl component, 0 for in-plane ones.
+inline double diffusion(const Grid& g, const FaceMu& mu, ConstView q, ConstView fluid, double omega, int i, int j,
+                        int k) noexcept {
+  const bool masks = fluid.p != nullptr;
+  const double qc = q(i, j, k);
+  double net = 0.0;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    double ql = q(i - di, j - dj, k - dk), qh = q(i + di, j + dj, k + dk), wl = 1.0, wh = 1.0;
+    if (masks && fluid(i - di, j - dj, k - dk) < 0.5) {
+      ql = omega * (d == 0 ? g.face(0, i) : g.centre(0, i));
+      wl = 2.0;
+    }
+    if (masks && fluid(i + di, j + dj, k + dk) < 0.5) {
+      qh = omega * (d == 0 ? g.face(0, i + 1) : g.centre(0, i));
+      wh = 2.0;
+    }
+    const double flux_hi = g.face_area(d, i + di, j + dj, k + dk) * mu[d](i + di, j + dj, k + dk) * wh * (qh - qc) / g.h[d];
+    const double flux_lo = g.face_area(d, i, j, k) * mu[d](i, j, k) * wl * (qc - ql) / g.h[d];
+    net += flux_hi - flux_lo;
+  }
+  return net / g.cell_volume(i, j, k);
+}
+
+// kappa_d mu / r^2 of cell (i, j, k): the hoop part of L_d, 0 off an axisymmetric grid.
+inline double hoop_coefficient(const Grid& g, double mu_cell, bool radial_or_swirl, int i) noexcept {
+  if (!g.axisymmetric() || !radial_or_swirl) return 0.0;
+  const double r = g.centre(0, i);
+  return mu_cell / (r * r);
+}
+
+// The explicit remainder T_d(u) for component d < dim (velocity components ux, uy, uz with
+// ghosts filled). Face derivatives: normal ones compact, tangential ones the average of the two
+// cells' central differences.
+inline double transpose_part(const Grid& g, const FaceMu& mu, const ConstView* u, int d, int i, int j, int k) noexcept {
+  const int c[3] = {i, j, k};
+  double net = 0.0;
+  for (int e = 0; e < g.dim; ++e) {
+    const ConstView ue = u[e];
+    for (int side = 0; side < 2; ++side) {
+      // The face at the low (side 0) or high (side 1) end of the cell in direction e, between
+      // cells lo and hi = lo + e.
+      int lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
+      if (side == 0) lo[e] -= 1; else hi[e] += 1;
+      double dudx;
+      if (e == d) {
+        dudx = (ue(hi[0], hi[1], hi[2]) - ue(lo[0], lo[1], lo[2])) / g.h[d];
+      } else {
+        int lp[3] = {lo[0], lo[1], lo[2]}, lm[3] = {lo[0], lo[1], lo[2]}, hp[3] = {hi[0], hi[1], hi[2]},
+            hm[3] = {hi[0], hi[1], hi[2]};
+        lp[d] += 1; lm[d] -= 1; hp[d] += 1; hm[d] -= 1;
+        dudx = 0.25 * ((ue(lp[0], lp[1], lp[2]) - ue(lm[0], lm[1], lm[2])) + (ue(hp[0], hp[1], hp[2]) - ue(hm[0], hm[1], hm[2]))) / g.h[d];
+      }
+      const int* f = side == 0 ? c : hi;  // the face's index: the low face of cell f
+      const double flux = g.face_area(e, f[0], f[1], f[2]) * mu[e](f[0], f[1], f[2]) * dudx;
+      net += side == 0 ? -flux : flux;
+    }
+  }
+  double t = net / g.cell_volume(i, j, k);
+  if (g.axisymmetric() && d == 0) {
+    const double r = g.centre(0, i);
+    const double mu_c = 0.5 * (mu.mx(i, j, k) + mu.mx(i + 1, j, k));
+    t -= mu_c * u[0](i, j, k) / (r * r);
+  }
+  return t;
+}
+
+// T_theta = -(u_theta / r) d mu / dr, for the swirl of an axisymmetric grid.
+inline double swirl_remainder(const Grid& g, const FaceMu& mu, ConstView w, int i, int j, int k) noexcept {
+  const double r = g.centre(0, i);
+  return -w(i, j, k) / r * (mu.mx(i + 1, j, k) - mu.mx(i, j, k)) / g.h[0];
+}
+
+}  // namespace slurry::viscous

@@ -1,0 +1,53 @@
+#pragma once
+// Sharp, bounded, mass-conserving transport of a volume fraction alpha by exactly
+// divergence-free face velocities: THINC face fluxes (kernels/vof_kernels.hpp) in direction-split
+// sweeps with the divergence correction of Weymouth & Yue (2010, J. Comput. Phys. 229, 2853).
+//
+// Why this scheme: the suspension-air interface of the mill and the chute's free surface need
+// alpha in [0, 1] and the liquid's mass kept to round-off over long runs. Each 1-D sweep in
+// direction d updates
+//   V alpha* = V alpha - (Q_hi - Q_lo) + c_c dt (A_hi U_hi - A_lo U_lo),
+// where Q are the THINC volumes through the faces and c_c = 1 if alpha^n > 1/2 in the cell
+// (frozen over the step), else 0. The correction term makes each sweep see a divergence-free
+// 1-D flow as far as boundedness is concerned: with every swept fraction |U| dt A / V_donor
+// <= 1/2 the sweep keeps alpha in [0, 1]. Summed over the sweeps it is c_c dt times the cell's
+// net outflow, which vanishes for divergence-free face velocities: the total fluid volume
+// changes only by what crosses the boundary (to round-off and the projection's tolerance).
+// The order of the sweeps alternates from step to step (x, y, z then z, y, x), which makes the
+// splitting error cancel to second order over pairs of steps. THINC's geometric alternative
+// (PLIC) is more accurate per cell but needs interface normals and polygon clipping; THINC is
+// algebraic, one kernel per sweep, and its shape errors on the Zalesak disk are reported by the
+// tests.
+
+#include <string>
+
+#include "core/boundary.hpp"
+#include "core/field.hpp"
+
+namespace slurry {
+
+struct VofOptions {
+  double beta = 3.5;        // THINC steepness [1]: larger is sharper (2-4 in the literature)
+};
+
+class VofAdvection {
+ public:
+  // Adds a work field "<alpha>__sweep" to the store.
+  VofAdvection(FieldStore& store, const std::string& alpha, const BoundarySet& bc, VofOptions options = {});
+  // Advances alpha (field `in`, ghosts filled here) by dt into `out`.
+  void advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt);
+  // Largest dt with every swept fraction |U| dt A / V_donor at most `fraction` (<= 1/2 bounded).
+  double stable_dt(ConstView ux, ConstView uy, ConstView uz, double fraction) const;
+  // Integral of alpha over the domain [m^3 per radian * 2 pi on axisymmetric grids].
+  double volume(const std::string& field) const;
+
+ private:
+  void sweep(int d, const std::string& in, const std::string& out, ConstView u, ConstView a0, double dt);
+  FieldStore& s_;
+  std::string alpha_, work_;
+  BoundarySet bc_;
+  VofOptions opt_;
+  long steps_ = 0;
+};
+
+}  // namespace slurry
