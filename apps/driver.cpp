@@ -215,6 +215,11 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     }
     model.commit();
     t = landing ? t_target : t + dt;
+    // A fixed dt that divides the interval up to rounding lands there instead of taking a sliver step.
+    if (!landing && t_target - t <= 1e-9 * dt) {
+      t = t_target;
+      landing = true;
+    }
     ++step;
     if (log) progress.update(step, t, dt, lim.what);
 

@@ -181,14 +181,15 @@ class NsModel final : public Model {
   DtLimit stable_dt(double) override {
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
     StableDt s = ns_->stable_dt(cfl_);
-    // A flow starting from rest (cavity, dam break) is bounded by its velocity scale first.
+    // A flow driven by a wall or by gravity is also bounded by its velocity scale U (the wall
+    // speed, sqrt(g L)): from rest the velocity alone would allow any dt.
     double hmin = grid_.h[0];
     for (int d = 1; d < grid_.dim; ++d) hmin = std::min(hmin, grid_.h[d]);
     const double dt_scale = cfl_ * hmin / (grid_.dim * U_ref_);
-    if (dt_scale < s.dt && (wall_speed_ > 0 || g_mag_ > 0) && s.dt == std::numeric_limits<double>::infinity())
-      s = {dt_scale, "advective CFL"};
+    if (dt_scale < s.dt && (wall_speed_ > 0 || g_mag_ > 0)) s = {dt_scale, "velocity-scale CFL"};
     char buf[96];
-    if (std::string(s.limit) == "advective CFL") std::snprintf(buf, sizeof buf, "advective CFL %.3g", cfl_);
+    if (std::string(s.limit) == "advective CFL" || std::string(s.limit) == "velocity-scale CFL")
+      std::snprintf(buf, sizeof buf, "%s %.3g", s.limit, cfl_);
     else std::snprintf(buf, sizeof buf, "%s", s.limit);
     return {s.dt, buf};
   }

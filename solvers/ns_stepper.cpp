@@ -252,6 +252,15 @@ SolveStats NsStepper::project_initial() {
   impose_solid(vel_);
   const SolveStats st = approximate_projection(vel_, vel_, 1.0, false);
   impose_solid(vel_);
+  // The initial pressure: the gradient part of the initial tendency (gravity, advection), so
+  // that the first step's predictor already carries it. Without it an implicit viscous solve
+  // smooths the unbalanced g near the walls in the first step and leaves a rotational residue
+  // (measured: 1e-6 m/s in the still pool, decaying only viscously).
+  face_velocities(vel_, "U_adv_", false);
+  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
+  explicit_part(vel_, e1_);
+  const std::vector<std::string> in_plane(e1_.begin(), e1_.begin() + g.dim);
+  approximate_projection(in_plane, vel_, 0.0, true);
   return st;
 }
 

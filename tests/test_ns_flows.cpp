@@ -1,0 +1,114 @@
+// Verification of the incompressible solver on flows with known answers, through the shipped
+// scenes and the run driver: the lid-driven cavity against Ghia, Ghia & Shin (1982), circular
+// Couette flow against its exact profile, a still pool under air, and the stability pairs where
+// the weak method must fail (detected) and the robust one survive.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apps/driver.hpp"
+#include "scene_helpers.hpp"
+
+using namespace slurry;
+
+namespace {
+
+struct Run {
+  RunOutcome outcome;
+  std::map<std::string, double> results;
+  std::filesystem::path dir;
+};
+
+Run run_scene_file(const std::string& scene, const std::vector<std::string>& sets, const std::string& name) {
+  const auto dir = test::scratch_dir(name);
+  LoadedScene l = load_scene_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/" + scene, sets);
+  RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.quiet = true;
+  Run r{run_scene(l, opt), {}, dir};
+  for (const auto& x : l.model->results(r.outcome.t)) r.results[x.name] = x.value;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("ns.cavity_re100_ghia") {
+  // Re 100 on 64^2 to a steady state: both centreline profiles within 0.01 of Ghia et al. at
+  // their 17 points (measured: 0.0040 in u, 0.0085 in v), and the files the scene promises.
+  const Run r = run_scene_file("cavity.toml", {"ns.Re=100", "grid.n=[64,64]"}, "cavity100");
+  REQUIRE(r.outcome.code == exit_ok);
+  CHECK(r.results.at("steady_residual") < 1e-5);
+  CHECK(r.results.at("unconverged_pressure_solves") == 0);
+  MESSAGE("Ghia deviation: u " << r.results.at("ghia_u_error_max") << ", v " << r.results.at("ghia_v_error_max"));
+  CHECK(r.results.at("ghia_u_error_max") < 0.01);
+  CHECK(r.results.at("ghia_v_error_max") < 0.01);
+  std::ifstream cu(r.dir / "centerline_u.csv"), cv(r.dir / "centerline_v.csv");
+  std::string head;
+  REQUIRE(std::getline(cu, head));
+  CHECK(head == "y,u");
+  REQUIRE(std::getline(cv, head));
+  CHECK(head == "x,v");
+  int rows = 0;
+  for (std::string line; std::getline(cu, line);) ++rows;
+  CHECK(rows == 66);  // 64 cells and the two walls
+}
+
+TEST_CASE("ns.couette_second_order") {
+  // Swirl between rotating cylinders (axisymmetric, hoop and 1/r^2 terms): the steady profile
+  // converges to u_theta = A r + B / r at second order.
+  std::vector<double> e;
+  for (int n : {16, 32, 64}) {
+    const Run r = run_scene_file("couette.toml", {"grid.n=[" + std::to_string(n) + ",4]"}, "couette" + std::to_string(n));
+    REQUIRE(r.outcome.code == exit_ok);
+    CHECK(r.results.at("steady_residual") < 1e-6);
+    e.push_back(r.results.at("couette_error_max"));
+    CHECK(r.results.at("max_speed") < 1e-3);  // no secondary flow in r-z at this Reynolds number
+  }
+  const double o1 = std::log2(e[0] / e[1]), o2 = std::log2(e[1] / e[2]);
+  MESSAGE("Couette max errors " << e[0] << " " << e[1] << " " << e[2] << ", orders " << o1 << " " << o2);
+  CHECK(o1 > 1.8);
+  CHECK(o2 > 1.8);
+}
+
+TEST_CASE("ns.still_pool_density_ratio_1400") {
+  // Suspension (1700 kg/m^3) under air (1.2 kg/m^3) at rest under gravity: after 1000 steps the
+  // velocity stays below 1e-8 m/s, because gravity and the pressure gradient meet on the same faces.
+  const Run r = run_scene_file("dam_break.toml",
+                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
+                                "ns.rho=1700", "ns.mu=0.02", "time.max_steps=1000", "time.t_end=100", "output.interval=0"},
+                               "pool");
+  REQUIRE(r.outcome.code == exit_ok);
+  CHECK(r.outcome.step == 1000);
+  MESSAGE("max |u| after 1000 steps: " << r.results.at("max_speed") << " m/s");
+  CHECK(r.results.at("max_speed") < 1e-8);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+}
+
+TEST_CASE("ns.viscous_explicit_fails_implicit_survives") {
+  // Taylor-Green at 128^2 with nu = 0.1: the explicit viscous limit is dt = 3.0e-3 s. At three
+  // times that the explicit scheme must blow up (detected, the field named); Crank-Nicolson at
+  // 100 times that limit stays stable and accurate.
+  const std::vector<std::string> base = {"grid.n=[128,128]", "ns.mu=0.1", "ns.U0=0.01", "output.interval=0"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> s = base;
+    s.insert(s.end(), extra.begin(), extra.end());
+    return s;
+  };
+  const double h = 2 * pi / 128, limit = 1.0 / (0.1 * 4 * 2 / (h * h));
+  const Run bad = run_scene_file("taylor_green.toml", with({"ns.viscous=explicit", "time.dt=" + std::to_string(3 * limit),
+                                                            "time.t_end=" + std::to_string(200 * limit)}), "visc_explicit");
+  MESSAGE(bad.outcome.message);
+  CHECK(bad.outcome.code == exit_blowup);
+  CHECK((bad.outcome.message.find("field 'u'") != std::string::npos || bad.outcome.message.find("field 'v'") != std::string::npos));
+  const Run good = run_scene_file("taylor_green.toml", with({"ns.viscous=crank_nicolson", "time.dt=" + std::to_string(100 * limit),
+                                                             "time.t_end=" + std::to_string(1000 * limit)}), "visc_cn");
+  REQUIRE(good.outcome.code == exit_ok);
+  const double rel = good.results.at("taylor_green_error_max") / good.results.at("taylor_green_amplitude_exact");
+  MESSAGE("Crank-Nicolson at 100x the explicit limit: error / amplitude = " << rel);
+  CHECK(rel < 1e-3);
+}
