@@ -6,18 +6,28 @@
 #include "core/boundary.hpp"
 #include "core/parallel.hpp"
 #include "solvers/scalar_advection.hpp"
+#include "solvers/vof_advection.hpp"
 
 namespace slurry {
 
 Schema advect_schema() {
   Schema s;
-  s.choice("advect.velocity", "translate", {"translate", "vortex"},
-           "prescribed velocity: uniform translation, or LeVeque's reversing vortex (2-D, 3-D in x-y)");
+  s.choice("advect.velocity", "translate", {"translate", "vortex", "rotate"},
+           "prescribed velocity: uniform translation, LeVeque's reversing vortex (2-D, 3-D in x-y), or solid-body "
+           "rotation about advect.rotation_center with period advect.period (Zalesak's test)");
+  s.real_array("advect.rotation_center", "[0.5, 0.5]", "m", "centre of the solid-body rotation (velocity = rotate)").length(2, 3);
   s.real_array("advect.u", "[1.0, 1.0]", "m/s", "translation velocity (velocity = translate)").length(2, 3);
   s.real("advect.vortex_speed", 1.0, "m/s", "peak speed U0 of the vortex").positive();
-  s.real("advect.period", 1.0, "s", "vortex period T: the flow reverses at T/2 and the blob returns at T").positive();
-  s.choice("advect.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central"},
-           "face reconstruction: upwind (1st order, Euler); TVD MUSCL limiters or unlimited central (2nd order, SSP-RK2)");
+  s.real("advect.period", 1.0, "s",
+         "vortex period T (the flow reverses at T/2 and the blob returns at T), or the rotation's period").positive();
+  s.choice("advect.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central", "thinc"},
+           "face reconstruction: upwind (1st order, Euler); TVD MUSCL limiters or unlimited central (2nd order, SSP-RK2); "
+           "thinc: the bounded, conservative volume-fraction transport (solvers/vof_advection.hpp; c must lie in [0, 1])");
+  s.real("advect.thinc_beta", 3.5, "1", "THINC interface steepness (scheme = thinc)").range(0.5, 20);
+  s.real_array("advect.disk.center", "[0.5, 0.75]", "m", "centre of Zalesak's slotted disk").length(2, 3);
+  s.real("advect.disk.radius", 0.0, "m", "radius of the slotted disk (0: no disk); c = 1 inside").non_negative();
+  s.real("advect.disk.slot_width", 0.05, "m", "width of the slot, cut upwards from the disk's bottom").non_negative();
+  s.real("advect.disk.slot_length", 0.25, "m", "length of the slot from the disk's bottom").non_negative();
   s.real_array("advect.blob.center", "[0.35, 0.35]", "m", "centre of the Gaussian blob").length(2, 3);
   s.real("advect.blob.sigma", 0.08, "m", "width of the blob: c = A exp(-|x - x0|^2 / sigma^2)").positive();
   s.real("advect.blob.amplitude", 1.0, "1", "peak value A of the blob (0: no blob)").non_negative();
@@ -30,9 +40,18 @@ Schema advect_schema() {
 namespace {
 
 struct Shape {
-  std::array<double, 3> blob_c{0, 0, 0}, square_c{0, 0, 0};
+  std::array<double, 3> blob_c{0, 0, 0}, square_c{0, 0, 0}, disk_c{0, 0, 0};
   double sigma = 1, amplitude = 0, half = 0, value = 0;
+  double disk_r = 0, slot_w = 0, slot_l = 0;
 };
+
+// Zalesak's slotted disk (2-D, in x-y): 1 inside the disk and outside the slot.
+inline bool in_slotted_disk(const Shape& s, double x, double y) {
+  const double dx = x - s.disk_c[0], dy = y - s.disk_c[1];
+  if (dx * dx + dy * dy > s.disk_r * s.disk_r) return false;
+  const bool in_slot = std::fabs(dx) < 0.5 * s.slot_w && y < s.disk_c[1] - s.disk_r + s.slot_l;
+  return !in_slot;
+}
 
 class AdvectModel final : public Model {
  public:
@@ -43,6 +62,15 @@ class AdvectModel final : public Model {
     if (scene.has_errors()) scene.throw_if_errors();
     bc_ = read_boundaries(scene, grid_);
     vortex_ = scene.get_string("advect.velocity") == "vortex";
+    rotate_ = scene.get_string("advect.velocity") == "rotate";
+    const auto rc = scene.get_real_array("advect.rotation_center");
+    for (std::size_t d = 0; d < rc.size() && d < 3; ++d) rot_c_[d] = rc[d];
+    const auto dc = scene.get_real_array("advect.disk.center");
+    for (std::size_t d = 0; d < dc.size() && d < 3; ++d) shape_.disk_c[d] = dc[d];
+    shape_.disk_r = scene.get_real("advect.disk.radius");
+    shape_.slot_w = scene.get_real("advect.disk.slot_width");
+    shape_.slot_l = scene.get_real("advect.disk.slot_length");
+    thinc_ = scene.get_string("advect.scheme") == "thinc";
     const auto u = scene.get_real_array("advect.u");
     for (std::size_t d = 0; d < u.size(); ++d) u_[d] = u[d];
     U0_ = scene.get_real("advect.vortex_speed");
@@ -65,8 +93,12 @@ class AdvectModel final : public Model {
       if (u.size() != dim) scene.error("advect.u", "needs " + std::to_string(dim) + " entries");
       if (bc.size() != dim) scene.error("advect.blob.center", "needs " + std::to_string(dim) + " entries");
       if (sc.size() != dim) scene.error("advect.square.center", "needs " + std::to_string(dim) + " entries");
-      if (grid_.axisymmetric() && vortex_)
-        scene.error("advect.velocity", "the vortex is defined on Cartesian grids only");
+      if (grid_.axisymmetric() && (vortex_ || rotate_))
+        scene.error("advect.velocity", "the vortex and the rotation are defined on Cartesian grids only");
+      if (shape_.disk_r > 0 && grid_.geometry != Geometry::cartesian2)
+        scene.error("advect.disk.radius", "the slotted disk is a 2-D Cartesian shape");
+      if (thinc_ && (shape_.amplitude > 1 || shape_.value > 1))
+        scene.error("advect.scheme", "thinc transports a volume fraction: advect.blob.amplitude and advect.square.value must be <= 1");
       if (grid_.axisymmetric() && !vortex_ && u[0] != 0.0)
         scene.error("advect.u", "a uniform radial velocity is not divergence-free: u_r must be 0 on an axisymmetric grid");
     }
@@ -76,7 +108,13 @@ class AdvectModel final : public Model {
     store_.add("u_face_x", "m/s");
     store_.add("u_face_y", "m/s");
     if (grid_.dim == 3) store_.add("u_face_z", "m/s");
-    solver_ = std::make_unique<ScalarAdvection>(store_, "c", recon_, bc_, [this](double t) { set_velocity(t); });
+    if (thinc_) {
+      store_.add("c__next", "1");
+      vof_ = std::make_unique<VofAdvection>(store_, "c", bc_, VofOptions{scene.get_real("advect.thinc_beta")});
+    } else {
+      solver_ = std::make_unique<ScalarAdvection>(store_, "c", recon_, bc_, [this](double t) { set_velocity(t); });
+    }
+    if (shape_.disk_r > 0) store_.add("c_initial", "1");
   }
 
   std::string name() const override { return "advect"; }
@@ -93,30 +131,68 @@ class AdvectModel final : public Model {
     parallel_for("advect_initial", box, [=](int i, int j, int k) {
       c(i, j, k) = initial_value(g, s, len, {g.centre(0, i), g.centre(1, j), g.centre(2, k)});
     });
+    if (s.disk_r > 0) {
+      // The disk's cell averages from 16 x 16 samples per cell, kept to measure the shape error.
+      const View c0 = store_["c_initial"].view();
+      parallel_for("advect_disk", box, [=](int i, int j, int k) {
+        int inside = 0;
+        for (int b = 0; b < 16; ++b)
+          for (int a = 0; a < 16; ++a)
+            inside += in_slotted_disk(s, g.face(0, i) + (a + 0.5) * g.h[0] / 16, g.face(1, j) + (b + 0.5) * g.h[1] / 16);
+        c(i, j, k) = std::max(c(i, j, k), inside / 256.0);
+        c0(i, j, k) = c(i, j, k);
+      });
+    }
+    mass0_ = mass();
+  }
+
+  double mass() const {
+    const Grid g = grid_;
+    const ConstView c = store_["c"].view();
+    return parallel_reduce("advect_mass", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                           [=](int i, int j, int k) { return c(i, j, k) * g.cell_volume(i, j, k); });
   }
 
   DtLimit stable_dt(double t) override {
-    const double dt = solver_->stable_dt(t, cfl_);
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
     char buf[64];
+    if (thinc_) {
+      set_velocity(t);
+      const Grid& g = grid_;
+      const double dt = vof_->stable_dt(store_["u_face_x"].view(), store_["u_face_y"].view(),
+                                        g.dim == 3 ? store_["u_face_z"].cview() : ConstView{}, cfl_);
+      std::snprintf(buf, sizeof buf, "VOF swept fraction %.3g", cfl_);
+      return {dt, buf};
+    }
+    const double dt = solver_->stable_dt(t, cfl_);
     std::snprintf(buf, sizeof buf, "advective CFL %.3g", cfl_);
     return {dt, buf};
   }
 
-  void step(double t, double dt) override { solver_->step(t, dt); }
-  std::vector<std::pair<std::string, std::string>> candidates() const override {
-    return {{"c", solver_->candidate()}};
+  void step(double t, double dt) override {
+    if (!thinc_) return solver_->step(t, dt);
+    set_velocity(t + 0.5 * dt);  // midpoint velocity: second order in time for a steady or slow flow
+    const Grid& g = grid_;
+    vof_->advance("c", "c__next", store_["u_face_x"].view(), store_["u_face_y"].view(),
+                  g.dim == 3 ? store_["u_face_z"].cview() : ConstView{}, dt);
   }
-  void commit() override { solver_->commit(); }
+  std::vector<std::pair<std::string, std::string>> candidates() const override {
+    return {{"c", thinc_ ? std::string("c__next") : solver_->candidate()}};
+  }
+  void commit() override {
+    if (thinc_) store_.swap("c", "c__next");
+    else solver_->commit();
+  }
   double reference_scale(const std::string&) const override {
     return std::max({shape_.amplitude, shape_.value, 1e-300});
   }
 
   std::vector<std::string> warnings() const override {
     std::vector<std::string> w;
-    if (dt_fixed_ == 0 && cfl_ > solver_->cfl_limit())
-      w.push_back("time.cfl = " + std::to_string(cfl_) + " exceeds this scheme's stability limit " +
-                  std::to_string(solver_->cfl_limit()) + ": expect a blow-up");
+    const double limit = thinc_ ? 0.5 : solver_->cfl_limit();
+    if (dt_fixed_ == 0 && cfl_ > limit)
+      w.push_back("time.cfl = " + std::to_string(cfl_) + " exceeds this scheme's limit " + std::to_string(limit) +
+                  (thinc_ ? ": c may leave [0, 1]" : ": expect a blow-up"));
     if (recon_ == Reconstruction::central)
       w.push_back("advect.scheme = central is unlimited: it does not keep c within its initial bounds");
     return w;
@@ -135,6 +211,7 @@ class AdvectModel final : public Model {
     r.push_back({"c_min", mm.lo, "1"});
     r.push_back({"c_max", mm.hi, "1"});
     r.push_back({"mass", mm.mass, "m^3"});  // integral of c dV (per metre of depth in 2-D)
+    r.push_back({"mass_change_relative", mass0_ != 0 ? (mm.mass - mass0_) / mass0_ : 0.0, "1"});
 
     // The exact solution is known for a translation on a periodic box at any time, and for the
     // vortex at whole periods.
@@ -146,11 +223,21 @@ class AdvectModel final : public Model {
         if (u_[d] != 0.0 && !bc_.periodic(d)) known = false;
         shift[d] = u_[d] * t;
       }
-    } else {
+    } else {  // vortex and rotation: back at whole periods
       const double periods = t / T_;
       known = std::fabs(periods - std::round(periods)) < 1e-12 * std::max(1.0, periods);
     }
     if (!known) return r;
+    if (shape_.disk_r > 0) {
+      // Zalesak's shape error: sum |c - c_initial| h^2 (area of the symmetric difference) and per
+      // unit area of the disk.
+      const ConstView c0 = store_["c_initial"].view();
+      const double e = parallel_reduce("disk_error", box, 0.0, [](double a, double b) { return a + b; },
+                                       [=](int i, int j, int k) { return std::fabs(c(i, j, k) - c0(i, j, k)) * g.cell_volume(i, j, k); });
+      r.push_back({"shape_error_area", e, "m^2"});
+      r.push_back({"shape_error_relative", e / mass0_, "1"});
+      return r;
+    }
     const Shape s = shape_;
     const auto len = lengths();
     struct Err { double l1, l2, linf, vol; };
@@ -220,6 +307,19 @@ class AdvectModel final : public Model {
       });
       return;
     }
+    if (rotate_) {
+      // psi = omega |x - x_c|^2 / 2, u = -dpsi/dy, v = dpsi/dx: face fluxes from corner values of
+      // psi, so the discrete divergence vanishes to round-off.
+      const double om = 2 * pi / T_, xc = rot_c_[0], yc = rot_c_[1];
+      auto psi = [=](double x, double y) { return 0.5 * om * ((x - xc) * (x - xc) + (y - yc) * (y - yc)); };
+      parallel_for("advect_rotate", faces, [=](int i, int j, int k) {
+        const double xm = g.face(0, i), xp = g.face(0, i + 1), ym = g.face(1, j), yp = g.face(1, j + 1);
+        ux(i, j, k) = -(psi(xm, yp) - psi(xm, ym)) / g.h[1];
+        uy(i, j, k) = (psi(xp, ym) - psi(xm, ym)) / g.h[0];
+        if (g.dim == 3) uz(i, j, k) = 0.0;
+      });
+      return;
+    }
     const double Lx = g.hi[0] - g.lo[0], Ly = g.hi[1] - g.lo[1];
     const double amp = U0_ * (Ly / pi) * std::cos(pi * t / T_);
     auto psi = [=](double x, double y) {
@@ -238,7 +338,10 @@ class AdvectModel final : public Model {
   Grid grid_;
   FieldStore store_;
   BoundarySet bc_;
-  bool vortex_ = false;
+  bool vortex_ = false, rotate_ = false, thinc_ = false;
+  std::array<double, 3> rot_c_{0.5, 0.5, 0};
+  double mass0_ = 0;
+  std::unique_ptr<VofAdvection> vof_;
   std::array<double, 3> u_{0, 0, 0};
   double U0_ = 1, T_ = 1, cfl_ = 0.4, dt_fixed_ = 0;
   Shape shape_;

@@ -32,9 +32,9 @@ inline double log_cosh(double x) noexcept {
 // times the strip width: the integral of H over it.
 inline double thinc_integral(double alpha, double s, double beta, double Xa, double Xb) noexcept {
   // Cell-average condition: (s / (2 beta)) log(cosh(beta (1 - X0)) / cosh(beta X0)) = alpha - 1/2,
-  // solved for y = exp(2 beta X0): y = (e^beta - R) / (R + e^-beta), R = exp(2 beta s (alpha - 1/2)).
+  // solved for y = exp(2 beta X0): y = (e^beta - R) / (R - e^-beta), R = exp(2 beta s (alpha - 1/2)).
   const double R = std::exp(2.0 * beta * s * (alpha - 0.5));
-  const double X0 = std::log((std::exp(beta) - R) / (R + std::exp(-beta))) / (2.0 * beta);
+  const double X0 = std::log((std::exp(beta) - R) / (R - std::exp(-beta))) / (2.0 * beta);
   return 0.5 * (Xb - Xa) + s / (2.0 * beta) * (log_cosh(beta * (Xb - X0)) - log_cosh(beta * (Xa - X0)));
 }
 
