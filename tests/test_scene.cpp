@@ -102,7 +102,7 @@ TEST_CASE("scene.missing_required") {
 
 TEST_CASE("scene.bad_choice_names_closest") {
   auto p = problems(base, {"advect.scheme=vanleer"});
-  CHECK(contains(p, "advect.scheme: 'vanleer' is not one of upwind, minmod, van_leer, superbee, central; did you mean 'van_leer'?"));
+  CHECK(contains(p, "advect.scheme: 'vanleer' is not one of upwind, minmod, van_leer, superbee, central, thinc; did you mean 'van_leer'?"));
   CHECK(contains(problems(std::string(base) + "[boundary]\nx_lo.type = 'wall'\n"), "boundary.x_lo.type: 'wall' is not one of"));
   CHECK(contains(problems("[scene]\nmodel = 'advec'\n"), "did you mean 'advect'?"));
 }
