@@ -169,6 +169,10 @@ class AdvectModel final : public Model {
     return {dt, buf};
   }
 
+  void restarted(long long step) override {
+    if (vof_) vof_->set_step_count(long(step));
+  }
+
   void step(double t, double dt) override {
     if (!thinc_) return solver_->step(t, dt);
     set_velocity(t + 0.5 * dt);  // midpoint velocity: second order in time for a steady or slow flow

@@ -131,6 +131,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     for (const auto& f : state) load_field(s, f, store[f]);
     t = s.meta.time;
     step = s.meta.step;
+    model.restarted(step);
     next_out = int(s.meta.ints.count("next_output") ? s.meta.ints.at("next_output") : 0);
     for (int k = 0; k < next_out; ++k) {
       const fs::path f = out / snapshot_name(k);

@@ -28,6 +28,9 @@ class Model {
   // The state that a checkpoint must hold to restart bit for bit.
   virtual std::vector<std::string> state_fields() const = 0;
   virtual void initialise() = 0;
+  // Called instead of initialise() when a run resumes from a checkpoint written after `step`
+  // steps (the state fields are loaded): for counters the state itself does not carry.
+  virtual void restarted(long long /*step*/) {}
   virtual DtLimit stable_dt(double t) = 0;
   // Advances the state from t to t + dt into candidate buffers.
   virtual void step(double t, double dt) = 0;

@@ -10,7 +10,7 @@ const std::vector<ModelEntry>& model_registry() {
   static const std::vector<ModelEntry> registry = {
       {"advect", "passive scalar advected by a prescribed velocity (verification, demo)", advect_schema,
        make_advect},
-      {"ns", "single-fluid incompressible Navier-Stokes by projection (Taylor-Green verification; issue 4 in progress)",
+      {"ns", "incompressible Navier-Stokes by projection, one fluid or suspension/air (THINC/VOF), Cartesian or axisymmetric with swirl",
        ns_schema, make_ns},
   };
   return registry;

@@ -178,6 +178,11 @@ class NsModel final : public Model {
     ns_->project_initial();
   }
 
+  void restarted(long long step) override {
+    steps_ = long(step);
+    ns_->set_step_count(long(step));
+  }
+
   DtLimit stable_dt(double) override {
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
     StableDt s = ns_->stable_dt(cfl_);
@@ -185,7 +190,7 @@ class NsModel final : public Model {
     // speed, sqrt(g L)): from rest the velocity alone would allow any dt.
     double hmin = grid_.h[0];
     for (int d = 1; d < grid_.dim; ++d) hmin = std::min(hmin, grid_.h[d]);
-    const double dt_scale = cfl_ * hmin / (grid_.dim * U_ref_);
+    const double dt_scale = cfl_ * hmin / U_ref_;
     if (dt_scale < s.dt && (wall_speed_ > 0 || g_mag_ > 0)) s = {dt_scale, "velocity-scale CFL"};
     char buf[96];
     if (std::string(s.limit) == "advective CFL" || std::string(s.limit) == "velocity-scale CFL")

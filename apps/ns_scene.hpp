@@ -1,7 +1,10 @@
 #pragma once
-// The single-fluid incompressible scene ("ns"): solvers/ns_stepper.hpp on a Cartesian grid, with
-// the Taylor-Green vortex as the verification initial state (exact decay exp(-2 nu t) on a
-// periodic box of side 2 pi L0), or fluid at rest.
+// The incompressible scene ("ns", docs/ns.md): solvers/ns_stepper.hpp for one fluid or two
+// (suspension/air), Cartesian or axisymmetric with swirl. Starts from the Taylor-Green vortex or
+// from rest (with a box of suspension for two fluids); reports what the set-up allows it to check:
+// the Taylor-Green error, the deviation from Ghia et al. on the unit cavity at Re 100 or 1000,
+// the error against circular Couette flow, the liquid volume and alpha's bounds; writes
+// centreline profiles and the surge front (front.csv) where asked or where they apply.
 
 #include <memory>
 

@@ -7,6 +7,7 @@ endfunction()
 
 slurry_bench(bench_parallel bench_parallel.cpp)
 slurry_bench(bench_poisson bench_poisson.cpp hypre_peer.cpp)
+slurry_bench(bench_cavity bench_cavity.cpp)
 target_link_libraries(bench_poisson PRIVATE Eigen3::Eigen)
 
 # hypre (a peer, optional): Debian's libhypre-dev, built with MPI.

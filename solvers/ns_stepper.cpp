@@ -68,8 +68,10 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   }
   state_ = vel_;
   for (int d = 0; d < g.dim; ++d) gradient_.push_back(face_field("gp_", d));
+  gradient_.push_back("p");  // the projections' potential: their initial guess
+  for (int d = 0; d < g.dim; ++d) gradient_.push_back(face_field("U_adv_", d));
   for (int d = 0; d < g.dim; ++d) {
-    for (const char* p : {"U_adv_", "U_pre_", "U_post_"}) s_.add(face_field(p, d), "m/s");
+    for (const char* p : {"U_adv_", "U_adv_next_", "U_pre_", "U_post_"}) s_.add(face_field(p, d), "m/s");
     s_.add(face_field("beta_", d), "m^3/kg");
     s_.add(face_field("mu_", d), "Pa s");
     s_.add(face_field("gp_", d), "m/s^2");
@@ -500,9 +502,9 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
 
 SolveStats NsStepper::step(double dt) {
   const Grid g = s_.grid();
-  // Exactly divergence-free advecting velocities from u^n.
-  face_velocities(vel_, "U_adv_", false);
-  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
+  // U_adv: the exactly divergence-free face velocities of u^n, left by the last step's final
+  // projection (or by project_initial); each stage's projection leaves those of its result, so
+  // a step costs two Poisson solves, not four.
   if (variable_) {
     vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
                   g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
@@ -511,10 +513,10 @@ SolveStats NsStepper::step(double dt) {
   explicit_part(vel_, e1_);
   implicit_operator_at_old(vel_);
   stage(star_, false, dt);
-  face_velocities(star_, "U_adv_", false);
-  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
+  faces_from_projection("U_adv_", dt);
   explicit_part(star_, e2_);
   const SolveStats st = stage(next_, true, dt);
+  faces_from_projection("U_adv_next_", dt);
 
   double rate = 0.0;
   for (int c = 0; c < nc_; ++c) {
@@ -527,8 +529,20 @@ SolveStats NsStepper::step(double dt) {
   return st;
 }
 
+// prefix + x/y/z = dt U_post: the face velocities of the last projected stage, exactly
+// divergence-free (the projection corrected W = u' / dt on every face it couples).
+void NsStepper::faces_from_projection(const char* prefix, double dt) {
+  const Grid g = s_.grid();
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView post = s_[face_field("U_post_", d)].view();
+    const View U = s_[face_field(prefix, d)].view();
+    parallel_for("ns_faces_from_projection", face_box(g, d), [=](int i, int j, int k) { U(i, j, k) = dt * post(i, j, k); });
+  }
+}
+
 void NsStepper::commit() {
   for (std::size_t c = 0; c < state_.size(); ++c) s_.swap(state_[c], next_[c]);
+  for (int d = 0; d < s_.grid().dim; ++d) s_.swap(face_field("U_adv_", d), face_field("U_adv_next_", d));
 }
 
 }  // namespace slurry

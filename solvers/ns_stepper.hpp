@@ -84,8 +84,9 @@ class NsStepper {
   // Advances t -> t + dt into the candidate fields; commit() makes them current.
   SolveStats step(double dt);
   const std::vector<std::string>& state() const { return state_; }
-  // The cell pressure gradient over rho, gp_x/y/z [m/s^2], lagged into the next step: with the
-  // state, what a checkpoint must hold to restart bit for bit.
+  // The cell pressure gradient over rho, gp_x/y/z [m/s^2], lagged into the next step, and the
+  // divergence-free face velocities U_adv_x/y/z of the state: with the state, what a checkpoint
+  // must hold to restart bit for bit.
   const std::vector<std::string>& pressure_gradient() const { return gradient_; }
   const std::vector<std::string>& candidates() const { return next_; }
   void commit();
@@ -97,6 +98,10 @@ class NsStepper {
   // Worst viscous solve of the last step (converged, iterations, relres).
   const SolveStats& last_viscous_stats() const { return visc_stats_; }
   const NsOptions& options() const { return opt_; }
+  // A run resumed after `steps` steps: the VOF sweeps continue in the order they would have.
+  void set_step_count(long steps) {
+    if (vof_) vof_->set_step_count(steps);
+  }
   int components() const { return nc_; }
 
  private:
@@ -110,6 +115,7 @@ class NsStepper {
   void implicit_operator_at_old(const std::vector<std::string>& un);
   SolveStats stage(const std::vector<std::string>& out, bool corrector, double dt);
   void impose_solid(const std::vector<std::string>& fields);
+  void faces_from_projection(const char* prefix, double dt);
   FieldRole role(int c) const;
   ConstView fluid() const;
 

@@ -38,6 +38,8 @@ class VofAdvection {
   void advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt);
   // Largest dt with every swept fraction |U| dt A / V_donor at most `fraction` (<= 1/2 bounded).
   double stable_dt(ConstView ux, ConstView uy, ConstView uz, double fraction) const;
+  // The sweep order alternates with the step count; a resumed run sets it to continue exactly.
+  void set_step_count(long steps) { steps_ = steps; }
   // Integral of alpha over the domain [m^3 per radian * 2 pi on axisymmetric grids].
   double volume(const std::string& field) const;
 

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,4 +112,50 @@ TEST_CASE("ns.viscous_explicit_fails_implicit_survives") {
   const double rel = good.results.at("taylor_green_error_max") / good.results.at("taylor_green_amplitude_exact");
   MESSAGE("Crank-Nicolson at 100x the explicit limit: error / amplitude = " << rel);
   CHECK(rel < 1e-3);
+}
+
+TEST_CASE("ns.dam_break_martin_moyce") {
+  // Water column (n^2 = 2) collapsing under air, 80 x 30 cells, to T = t sqrt(2 g / a) = 1.85: the
+  // surge front against Martin & Moyce's two column sizes (bench/data/martin_moyce1952.csv).
+  // Measured: 5-11 % ahead of the experiment for T < 1.3 (its gate release lags), 1-3 % at T = 1.6.
+  // Volume conserved to round-off and alpha in [0, 1] throughout.
+  const Run r = run_scene_file("dam_break.toml", {"grid.n=[80,30]", "output.interval=0"}, "dam_break");
+  REQUIRE(r.outcome.code == exit_ok);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(r.results.at("alpha_min") >= -1e-12);
+  CHECK(r.results.at("alpha_max") <= 1.0 + 1e-12);
+  std::vector<std::pair<double, double>> sim;  // (T, Z)
+  {
+    std::ifstream f(r.dir / "front.csv");
+    std::string line;
+    REQUIRE(std::getline(f, line));
+    CHECK(line == "t,x_front,T,Z");
+    while (std::getline(f, line)) {
+      double t, x, T, Z;
+      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &T, &Z) == 4);
+      sim.push_back({T, Z});
+    }
+  }
+  auto sim_at = [&](double T) {
+    for (std::size_t q = 1; q < sim.size(); ++q)
+      if (sim[q].first >= T) {
+        const double w = (T - sim[q - 1].first) / (sim[q].first - sim[q - 1].first);
+        return (1 - w) * sim[q - 1].second + w * sim[q].second;
+      }
+    return sim.back().second;
+  };
+  std::ifstream data(std::string(SLURRY_SOURCE_DIR) + "/bench/data/martin_moyce1952.csv");
+  std::string line;
+  std::getline(data, line);
+  int compared = 0;
+  while (std::getline(data, line)) {
+    double a, T, Z;
+    REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf", &a, &T, &Z) == 3);
+    if (T > sim.back().first) continue;
+    const double dev = sim_at(T) / Z - 1;
+    MESSAGE("a = " << a << " in, T = " << T << ": Z = " << sim_at(T) << " (experiment " << Z << ", " << 100 * dev << " %)");
+    CHECK(std::fabs(dev) < 0.12);
+    ++compared;
+  }
+  CHECK(compared >= 5);
 }
