@@ -32,5 +32,7 @@ if(SLURRY_BENCH)
            COMMAND ${BASH} -c "$<TARGET_FILE:bench_poisson> --dim 2 --n 32 --coef jump6 --solver mgpcg --csv $<TARGET_FILE_DIR:bench_poisson>/../smoke/poisson.csv && grep -q '^mgpcg,2,32,jump6,' $<TARGET_FILE_DIR:bench_poisson>/../smoke/poisson.csv")
   add_test(NAME bench.parallel_smoke
            COMMAND ${BASH} -c "$<TARGET_FILE:bench_parallel> --n 65536 --reps 1 --csv $<TARGET_FILE_DIR:bench_parallel>/../smoke/parallel.csv && grep -q '^laplacian_2d,parallel_for,2,' $<TARGET_FILE_DIR:bench_parallel>/../smoke/parallel.csv")
-  set_tests_properties(bench.poisson_smoke bench.parallel_smoke PROPERTIES TIMEOUT 120)
+  add_test(NAME bench.cavity_smoke
+           COMMAND ${BASH} -c "$<TARGET_FILE:bench_cavity> --re 100 --n 16 --schemes upwind --csv $<TARGET_FILE_DIR:bench_cavity>/../smoke/cavity.csv && grep -q '^slurry,upwind,16,100,.*,steady,' $<TARGET_FILE_DIR:bench_cavity>/../smoke/cavity.csv")
+  set_tests_properties(bench.poisson_smoke bench.parallel_smoke bench.cavity_smoke PROPERTIES TIMEOUT 120)
 endif()
