@@ -30,8 +30,9 @@ Schema ns_schema() {
   s.real("ns.thinc_beta", 3.5, "1", "THINC interface steepness (larger is sharper)").range(0.5, 20);
   s.real_array("ns.gravity", "[0.0, 0.0]", "m/s^2", "gravitational acceleration (axisymmetric: (g_r = 0, g_z))").length(2, 3);
   s.boolean("ns.swirl", false, "axisymmetric grids: carry the swirl velocity u_theta (field w)");
-  s.choice("ns.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central"},
-           "reconstruction of the advected velocity");
+  s.choice("ns.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central", "bcg"},
+           "advection of the velocity: face reconstruction in two Heun stages (upwind, MUSCL limiters, central), or "
+           "bcg: Bell-Colella-Glaz, one stage with time-centred edge states (van Leer slopes, transverse terms)");
   s.choice("ns.viscous", "crank_nicolson", {"explicit", "backward_euler", "crank_nicolson"},
            "viscous terms: explicit (limits dt to about h^2 / (8 nu) in 2-D) or implicit through the multigrid");
   s.choice("ns.initial", "rest", {"taylor_green", "rest"},
@@ -78,6 +79,7 @@ class NsModel final : public Model {
     for (std::size_t d = 0; d < gr.size() && d < 3; ++d) o.gravity[d] = gr[d];
     if (gr.size() == 3 && grid_.dim == 2 && gr[2] != 0.0) scene.error("ns.gravity", "a 2-D grid has no z component");
     const std::string sch = scene.get_string("ns.scheme");
+    o.bcg = sch == "bcg";
     o.advection = sch == "upwind" ? Reconstruction::upwind : sch == "minmod" ? Reconstruction::minmod
                   : sch == "superbee" ? Reconstruction::superbee : sch == "central" ? Reconstruction::central
                                                                     : Reconstruction::van_leer;

@@ -9,5 +9,5 @@ out=${1:-results/bench}
 mkdir -p "$out"
 peer=()
 if command -v icoFoam >/dev/null; then peer=(--peer icofoam --peer-extrapolate 256); fi
-build/bin/bench_cavity --re 1000 --n 32,64,128 --schemes upwind,minmod,van_leer,superbee,central --fine 256 \
+build/bin/bench_cavity --re 1000 --n 32,64,128 --schemes upwind,minmod,van_leer,superbee,central,bcg --fine 256 \
   --threads 2 "${peer[@]}" --csv "$out/bench_cavity.csv"

@@ -308,7 +308,7 @@ StableDt NsStepper::stable_dt(double cfl) const {
 }
 
 // E = -U.grad u + g + hoop terms + explicit viscous parts, per component, from the stage input.
-void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out) {
+void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, bool advection) {
   const Grid g = s_.grid();
   for (int c = 0; c < nc_; ++c) fill_ghosts(s_[in[std::size_t(c)]].view(), g, bc_, role(c));
   const ConstView ux = s_["U_adv_x"].view(), uy = s_["U_adv_y"].view();
@@ -336,7 +336,7 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
       constexpr Reconstruction R = decltype(tag)::value;
       if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }
       const double r_c = variable ? rho(i, j, k) : rho0;
-      double e = advective_tendency<R>(g, q, ux, uy, uz, i, j, k) + gc - (swirl ? 0.0 : gp(i, j, k));
+      double e = (advection ? advective_tendency<R>(g, q, ux, uy, uz, i, j, k) : 0.0) + gc - (swirl ? 0.0 : gp(i, j, k));
       if (has_swirl) {
         const double r = g.centre(0, i);
         if (c == 0) e += w(i, j, k) * w(i, j, k) / r;          // centripetal: u_theta^2 / r
@@ -391,7 +391,7 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
 
 // One stage: out = u^n + dt P[(u' - u^n) / dt], where u' solves the (semi-)implicit momentum
 // equation with the stage's explicit part (E1, or the mean of E1 and E2).
-SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector, double dt) {
+SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector, double dt, bool last) {
   const Grid g = s_.grid();
   const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{};
   const bool variable = variable_;
@@ -491,7 +491,7 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
     });
   }
   const std::vector<std::string> in_plane(out.begin(), out.begin() + g.dim);
-  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, corrector);
+  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, last);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
     parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) { o(i, j, k) *= dt; });
@@ -501,6 +501,20 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
 }
 
 SolveStats NsStepper::step(double dt) {
+  const Grid g = s_.grid();
+  const SolveStats st = opt_.bcg ? step_bcg(dt) : step_heun(dt);
+  double rate = 0.0;
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView a = s_[vel_[std::size_t(c)]].view(), b = s_[next_[std::size_t(c)]].view();
+    rate = std::max(rate, parallel_reduce(
+        "ns_change", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+        [=](int i, int j, int k) { return std::fabs(b(i, j, k) - a(i, j, k)); }));
+  }
+  change_rate_ = rate / dt;
+  return st;
+}
+
+SolveStats NsStepper::step_heun(double dt) {
   const Grid g = s_.grid();
   // U_adv: the exactly divergence-free face velocities of u^n, left by the last step's final
   // projection (or by project_initial); each stage's projection leaves those of its result, so
@@ -512,20 +526,11 @@ SolveStats NsStepper::step(double dt) {
   }
   explicit_part(vel_, e1_);
   implicit_operator_at_old(vel_);
-  stage(star_, false, dt);
+  stage(star_, false, dt, false);
   faces_from_projection("U_adv_", dt);
   explicit_part(star_, e2_);
-  const SolveStats st = stage(next_, true, dt);
+  const SolveStats st = stage(next_, true, dt, true);
   faces_from_projection("U_adv_next_", dt);
-
-  double rate = 0.0;
-  for (int c = 0; c < nc_; ++c) {
-    const ConstView a = s_[vel_[std::size_t(c)]].view(), b = s_[next_[std::size_t(c)]].view();
-    rate = std::max(rate, parallel_reduce(
-        "ns_change", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
-        [=](int i, int j, int k) { return std::fabs(b(i, j, k) - a(i, j, k)); }));
-  }
-  change_rate_ = rate / dt;
   return st;
 }
 

@@ -56,6 +56,10 @@ struct NsOptions {
   std::array<double, 3> gravity{0, 0, 0};            // [m/s^2] (axisymmetric: (0, g_z))
   bool swirl = false;                                // axisymmetric: carry u_theta ("w")
   Reconstruction advection = Reconstruction::van_leer;
+  // Bell-Colella-Glaz: one stage with time-centred edge states (slopes limited as `advection`
+  // says, central = unlimited; transverse upwind terms; the forcing) and MAC-projected edge velocities at t^{n+1/2}, in place of the
+  // two Heun stages (solvers/ns_bcg.cpp). Second order in time with Crank-Nicolson viscosity.
+  bool bcg = false;
   ViscousScheme viscous = ViscousScheme::explicit_euler;
   VofOptions vof;
   MultigridOptions pressure;                         // the projections' solver
@@ -111,9 +115,12 @@ class NsStepper {
                        const std::vector<std::string>* base = nullptr, double base_scale = 0.0);
   SolveStats approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
                                     double base_scale, bool keep_gradient);
-  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out);
+  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, bool advection = true);
+  SolveStats step_heun(double dt);
+  SolveStats step_bcg(double dt);
+  void bcg_advection(double dt);
   void implicit_operator_at_old(const std::vector<std::string>& un);
-  SolveStats stage(const std::vector<std::string>& out, bool corrector, double dt);
+  SolveStats stage(const std::vector<std::string>& out, bool corrector, double dt, bool last);
   void impose_solid(const std::vector<std::string>& fields);
   void faces_from_projection(const char* prefix, double dt);
   FieldRole role(int c) const;

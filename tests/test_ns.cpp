@@ -34,7 +34,7 @@ struct TgResult {
   bool converged;
 };
 
-TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction recon) {
+TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction recon, bool bcg = false) {
   const double L = 2 * pi;
   const Grid g = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {L, L, 0}, 2);
   FieldStore s(g);
@@ -43,6 +43,8 @@ TgResult taylor_green(int n, double nu, double t_end, double cfl, Reconstruction
   NsOptions o;
   o.mu = nu;
   o.advection = recon;
+  o.bcg = bcg;
+  if (bcg) o.viscous = ViscousScheme::crank_nicolson;
   o.pressure.pcg = true;
   o.pressure.tol = 1e-11;
   NsStepper ns(s, bc, o);
@@ -153,4 +155,25 @@ TEST_CASE("ns.taylor_green_second_order_in_time") {
                                     << std::log2(d2 / d3));
   CHECK(std::log2(d2 / d3) > 1.8);
   CHECK(std::log2(d2 / d3) < 2.2);
+}
+
+TEST_CASE("ns.taylor_green_bcg_second_order") {
+  // The Bell-Colella-Glaz step (one stage, Crank-Nicolson viscosity), dt tied to h (CFL 0.8),
+  // with unlimited slopes and with van Leer's. BCG's truncation error holds an
+  // h dt term (Fromm's scheme in 1-D), so on a fixed grid the dt-differences fall at first order
+  // (measured 1.04 at 48^2); refined together, space and time converge at second order.
+  for (Reconstruction r : {Reconstruction::central, Reconstruction::van_leer}) {
+    std::vector<double> e;
+    for (int n : {16, 32, 64}) {
+      const TgResult res = taylor_green(n, 0.05, 0.5, 0.8, r, true);
+      REQUIRE(res.converged);
+      e.push_back(res.error);
+    }
+    const double o2 = std::log2(e[1] / e[2]);
+    MESSAGE("BCG " << std::string(r == Reconstruction::central ? "unlimited" : "van Leer") << ": max velocity errors " << e[0] << " "
+                   << e[1] << " " << e[2] << ", orders " << std::log2(e[0] / e[1]) << " " << o2);
+    // Measured: unlimited 2.70, 1.69; van Leer 2.59, 2.80 (the limiter's clipping decays from above).
+    CHECK(o2 > (r == Reconstruction::central ? 1.6 : 1.8));
+    CHECK(o2 < 3.2);
+  }
 }

@@ -1,0 +1,164 @@
+// The Bell-Colella-Glaz step of the incompressible stepper (Bell, Colella & Glaz 1989, J. Comput.
+// Phys. 85, 257; with the approximate projection of Almgren, Bell & Szymczak 1996):
+//  1. the forcing f = g - Gp^n / rho + viscous and hoop terms at t^n, per cell;
+//  2. normal velocities extrapolated to the faces at t^{n+1/2} (Taylor series in space and time:
+//     van Leer slopes, the normal and transverse upwind advection, f) and MAC-projected;
+//  3. every component extrapolated the same way and upwinded by those face velocities: the
+//     advective term at t^{n+1/2} in flux form;
+//  4. one semi-implicit stage (Crank-Nicolson viscosity) and one approximate projection.
+// Two Poisson solves per step as with Heun, but one viscous solve per component instead of two
+// and one evaluation of the explicit terms.
+
+#include <cmath>
+
+#include "core/parallel.hpp"
+#include "kernels/limiters.hpp"
+#include "solvers/ns_stepper.hpp"
+
+namespace slurry {
+
+namespace {
+
+std::string face_name_of(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
+
+// The time-centred state of q on the face between cells lo and hi = lo + e_d, seen from cell c
+// (c = lo: the state at its high side; c = hi: at its low side). vel[e] are the cell velocity
+// components (ghosts filled), f the forcing of q.
+struct EdgeState {
+  Grid g;
+  ConstView q, f;
+  ConstView vel[3];
+  double dt;
+  Reconstruction slopes;  // minmod, van_leer, superbee; central: unlimited; upwind: none
+
+  double slope(double a, double b) const {
+    switch (slopes) {
+      case Reconstruction::upwind: return 0.0;
+      case Reconstruction::minmod: return limiter::minmod(a, b);
+      case Reconstruction::superbee: return limiter::superbee(a, b);
+      case Reconstruction::central: return 0.5 * (a + b);
+      case Reconstruction::van_leer: break;
+    }
+    return limiter::van_leer(a, b);
+  }
+
+  double at(int d, int ci, int cj, int ck, bool high_side) const {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const double qc = q(ci, cj, ck);
+    const double slope = this->slope(qc - q(ci - di, cj - dj, ck - dk), q(ci + di, cj + dj, ck + dk) - qc);
+    const double un = vel[d](ci, cj, ck);
+    double s = high_side ? qc + 0.5 * (1.0 - un * dt / g.h[d]) * slope : qc - 0.5 * (1.0 + un * dt / g.h[d]) * slope;
+    for (int e = 0; e < g.dim; ++e) {
+      if (e == d) continue;
+      const int ei = e == 0, ej = e == 1, ek = e == 2;
+      const double ue = vel[e](ci, cj, ck);
+      const double dq = ue >= 0.0 ? qc - q(ci - ei, cj - ej, ck - ek) : q(ci + ei, cj + ej, ck + ek) - qc;
+      s -= 0.5 * dt * ue * dq / g.h[e];
+    }
+    return s + 0.5 * dt * f(ci, cj, ck);
+  }
+
+  // The upwinded state on the low face of cell (i, j, k) in direction d for face velocity U.
+  double upwind(int d, int i, int j, int k, double U) const {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const double from_lo = at(d, i - di, j - dj, k - dk, true), from_hi = at(d, i, j, k, false);
+    return U > 0.0 ? from_lo : U < 0.0 ? from_hi : 0.5 * (from_lo + from_hi);
+  }
+};
+
+}  // namespace
+
+// Steps 2 and 3: the MAC-projected face velocities at t^{n+1/2} go to U_pre_, the advective
+// terms -(1/V) sum_f A_f U_f q_f to e2_.
+void NsStepper::bcg_advection(double dt) {
+  const Grid g = s_.grid();
+  for (int c = 0; c < nc_; ++c) {
+    fill_ghosts(s_[vel_[std::size_t(c)]].view(), g, bc_, role(c));
+    fill_ghosts(s_[e1_[std::size_t(c)]].view(), g, bc_, role(c));
+  }
+  ConstView vel[3] = {};
+  for (int d = 0; d < g.dim; ++d) vel[d] = s_[vel_[std::size_t(d)]].view();
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
+
+  // Normal velocities on their faces, then the exact projection.
+  for (int d = 0; d < g.dim; ++d) {
+    const EdgeState es{g, vel[d], s_[e1_[std::size_t(d)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
+    const ConstView Un = s_[face_name_of("U_adv_", d)].view();
+    const View U = s_[face_name_of("U_pre_", d)].view();
+    Box faces = cell_box(g.n);
+    faces.hi[d] += 1;
+    const int n = g.n[d];
+    const bool periodic = bc_.periodic(d);
+    parallel_for("bcg_edge_velocity", faces, [=](int i, int j, int k) {
+      const int f = d == 0 ? i : d == 1 ? j : k;
+      int lo[3] = {i, j, k};
+      lo[d] -= 1;
+      const bool wall = !periodic && (f == 0 || f == n);
+      const bool solid = masks && (m(i, j, k) < 0.5 || m(lo[0], lo[1], lo[2]) < 0.5);
+      U(i, j, k) = (wall || solid) ? 0.0 : es.upwind(d, i, j, k, Un(i, j, k));
+    });
+  }
+  proj_.project(s_["U_pre_x"].view(), s_["U_pre_y"].view(), g.dim == 3 ? s_["U_pre_z"].view() : View{}, s_["phi_adv"].view());
+
+  // Every component upwinded by the projected face velocities, in flux form.
+  const ConstView ux = s_["U_pre_x"].view(), uy = s_["U_pre_y"].view();
+  const ConstView uz = g.dim == 3 ? s_["U_pre_z"].cview() : ConstView{};
+  for (int c = 0; c < nc_; ++c) {
+    const EdgeState es{g, s_[vel_[std::size_t(c)]].view(), s_[e1_[std::size_t(c)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
+    const View o = s_[e2_[std::size_t(c)]].view();
+    parallel_for("bcg_advective_term", cell_box(g.n), [=](int i, int j, int k) {
+      if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }
+      const ConstView U[3] = {ux, uy, uz};
+      double net = 0.0;
+      for (int d = 0; d < g.dim; ++d) {
+        const int di = d == 0, dj = d == 1, dk = d == 2;
+        const double Ulo = U[d](i, j, k), Uhi = U[d](i + di, j + dj, k + dk);
+        const double flo = Ulo == 0.0 ? 0.0 : Ulo * es.upwind(d, i, j, k, Ulo);
+        const double fhi = Uhi == 0.0 ? 0.0 : Uhi * es.upwind(d, i + di, j + dj, k + dk, Uhi);
+        net += g.face_area(d, i + di, j + dj, k + dk) * fhi - g.face_area(d, i, j, k) * flo;
+      }
+      o(i, j, k) = -net / g.cell_volume(i, j, k);
+    });
+  }
+}
+
+SolveStats NsStepper::step_bcg(double dt) {
+  const Grid g = s_.grid();
+  if (variable_) {
+    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
+                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
+    properties("alpha", "alpha__next");
+  }
+  // 1. The forcing at t^n: everything but advection (the explicit viscous term when explicit;
+  //    with Crank-Nicolson its explicit half is added below).
+  explicit_part(vel_, e1_, false);
+  implicit_operator_at_old(vel_);
+  if (!lold_.empty()) {
+    const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{};
+    const bool variable = variable_;
+    const double rho0 = opt_.rho, w = 1.0 / (1.0 - theta_);
+    for (int c = 0; c < nc_; ++c) {
+      const View f = s_[e1_[std::size_t(c)]].view();
+      const ConstView lo = s_[lold_[std::size_t(c)]].view();
+      parallel_for("bcg_forcing_viscous", cell_box(g.n), [=](int i, int j, int k) {
+        f(i, j, k) += w * lo(i, j, k) / (variable ? rho(i, j, k) : rho0);
+      });
+    }
+  }
+  // 2-3. Face velocities at t^{n+1/2} and the advective terms.
+  bcg_advection(dt);
+  // E = the forcing without its implicit viscous part, plus advection.
+  explicit_part(vel_, e1_, false);
+  for (int c = 0; c < nc_; ++c) {
+    const View e = s_[e1_[std::size_t(c)]].view();
+    const ConstView a = s_[e2_[std::size_t(c)]].view();
+    parallel_for("bcg_explicit_part", cell_box(g.n), [=](int i, int j, int k) { e(i, j, k) += a(i, j, k); });
+  }
+  // 4. One stage, one approximate projection; its face velocities advect the next step.
+  const SolveStats st = stage(next_, false, dt, true);
+  faces_from_projection("U_adv_next_", dt);
+  return st;
+}
+
+}  // namespace slurry
