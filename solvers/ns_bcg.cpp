@@ -125,11 +125,6 @@ void NsStepper::bcg_advection(double dt) {
 
 SolveStats NsStepper::step_bcg(double dt) {
   const Grid g = s_.grid();
-  if (variable_) {
-    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
-                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
-    properties("alpha", "alpha__next");
-  }
   // 1. The forcing at t^n: everything but advection (the explicit viscous term when explicit;
   //    with Crank-Nicolson its explicit half is added below).
   explicit_part(vel_, e1_, false);

@@ -502,6 +502,14 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
 
 SolveStats NsStepper::step(double dt) {
   const Grid g = s_.grid();
+  // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the
+  // last step's final projection (or by project_initial); each stage's projection leaves those
+  // of its result, so a step costs two Poisson solves, not four.
+  if (variable_) {
+    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
+                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
+    properties("alpha", "alpha__next");
+  }
   const SolveStats st = opt_.bcg ? step_bcg(dt) : step_heun(dt);
   double rate = 0.0;
   for (int c = 0; c < nc_; ++c) {
@@ -515,15 +523,6 @@ SolveStats NsStepper::step(double dt) {
 }
 
 SolveStats NsStepper::step_heun(double dt) {
-  const Grid g = s_.grid();
-  // U_adv: the exactly divergence-free face velocities of u^n, left by the last step's final
-  // projection (or by project_initial); each stage's projection leaves those of its result, so
-  // a step costs two Poisson solves, not four.
-  if (variable_) {
-    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
-                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
-    properties("alpha", "alpha__next");
-  }
   explicit_part(vel_, e1_);
   implicit_operator_at_old(vel_);
   stage(star_, false, dt, false);
