@@ -12,6 +12,7 @@
 
 #include "apps/driver.hpp"
 #include "core/boundary.hpp"
+#include "kernels/viscous_kernels.hpp"
 #include "solvers/ns_stepper.hpp"
 
 using namespace slurry;
@@ -176,4 +177,34 @@ TEST_CASE("ns.taylor_green_bcg_second_order") {
     CHECK(o2 > (r == Reconstruction::central ? 1.6 : 1.8));
     CHECK(o2 < 3.2);
   }
+}
+
+TEST_CASE("ns.viscous_kernels_exact_on_polynomials") {
+  // The stress pieces of kernels/viscous_kernels.hpp, against their values on fields they must
+  // reproduce exactly: div(mu grad q) = 2 mu for q = x^2 (mu constant); the transpose part
+  // sum_e d_e(mu d_d u_e) = mu1 (a, b) for u = (a x + b y, c x - a y), mu = mu0 + mu1 x.
+  const Grid g = Grid::make(Geometry::cartesian2, {8, 8, 1}, {0, 0, 0}, {1, 1, 0}, 2);
+  FieldStore s(g);
+  View q = s.add("q", "").view(), u = s.add("u", "").view(), v = s.add("v", "").view();
+  View mx = s.add("mx", "").view(), my = s.add("my", "").view(), cx = s.add("cx", "").view(), cy = s.add("cy", "").view();
+  const double a = 0.7, b = -0.3, c = 0.4, mu0 = 2.0, mu1 = 0.5;
+  for (int j = -2; j < 10; ++j)
+    for (int i = -2; i < 10; ++i) {
+      const double x = g.centre(0, i), y = g.centre(1, j);
+      q(i, j) = x * x;
+      u(i, j) = a * x + b * y;
+      v(i, j) = c * x - a * y;
+      mx(i, j) = mu0 + mu1 * g.face(0, i);  // on the low x face
+      my(i, j) = mu0 + mu1 * x;             // on the low y face
+      cx(i, j) = 1.5;
+      cy(i, j) = 1.5;
+    }
+  const viscous::FaceMu constant{cx, cy, ConstView{}}, varying{mx, my, ConstView{}};
+  const ConstView comps[3] = {u, v, ConstView{}};
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 8; ++i) {
+      CHECK(viscous::diffusion(g, constant, q, ConstView{}, 0.0, i, j, 0) == doctest::Approx(2 * 1.5).epsilon(1e-10));
+      CHECK(viscous::transpose_part(g, varying, comps, 0, i, j, 0) == doctest::Approx(mu1 * a).epsilon(1e-10));
+      CHECK(viscous::transpose_part(g, varying, comps, 1, i, j, 0) == doctest::Approx(mu1 * b).epsilon(1e-10));
+    }
 }
