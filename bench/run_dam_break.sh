@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Dam break against Martin & Moyce (1952) at two resolutions; front.csv of each and one chart.
-# The finer run stops at t = 0.17 s: past it the non-conservative momentum form goes unstable in
+# The finer run stops at t = 0.17 s: past it the run goes unstable in
 # the air beside the thinning surge (docs/ns.md, known limits).
 #   bench/run_dam_break.sh [OUT_DIR]      (default results/bench)
 set -euo pipefail
