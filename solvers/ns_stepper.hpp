@@ -6,27 +6,29 @@
 //   rho (du/dt + U.grad u) = -grad p + div(mu (grad u + grad u^T)) + rho g      (+ hoop terms)
 //   rho = alpha rho_sus + (1 - alpha) rho_air,   mu = alpha mu_sus + (1 - alpha) mu_air
 //
-// One step from t^n to t^n + dt:
-//  1. Face velocities U are interpolated from u^n and made exactly divergence-free by the face
-//     projection; with two fluids alpha is advanced by them (solvers/vof_advection.hpp) and rho,
-//     mu are taken at t^{n+1/2} from the mean of alpha^n and alpha^{n+1}.
+// One step from t^n to t^n + dt (docs/ns.md):
+//  1. U: face velocities of u^n, exactly divergence-free (each step's last projection leaves
+//     them); with two fluids alpha is advanced by them (solvers/vof_advection.hpp) and rho, mu
+//     are taken at t^{n+1/2} from the mean of alpha^n and alpha^{n+1}.
 //  2. Two stages, predictor and corrector, share the explicit part E (advection by U, gravity,
-//     hoop terms u_theta^2/r and -u_r u_theta/r, the explicit viscous remainder) as Heun's method
-//     does, and treat L(u) = div(mu grad u_d) - kappa mu u_d / r^2 with weight theta
-//     (kernels/viscous_kernels.hpp):
+//     the lagged pressure acceleration -Gp^n/rho, hoop terms u_theta^2/r and -u_r u_theta/r, the
+//     explicit viscous remainder) as Heun's method does, and treat
+//     L(u) = div(mu grad u_d) - kappa mu u_d / r^2 with weight theta (kernels/viscous_kernels.hpp):
 //        rho (u' - u^n) / dt - theta L(u') = rho E_stage + (1 - theta) L(u^n)
 //     theta = 0 explicit, 1 backward Euler, 1/2 Crank-Nicolson: one Helmholtz solve per
 //     component through the multigrid (a = rho / (theta dt) + kappa mu / r^2, b = mu).
 //     E_stage is E(u^n) in the predictor and the mean of E(u^n) and E(u*) in the corrector; the
-//     result is second order in time for explicit and Crank-Nicolson viscosity.
-//  3. The stage increment (u' - u^n) / dt is projected approximately (Almgren, Bell & Szymczak
-//     1996): its face average is projected exactly with beta = 1/rho on faces, and each cell takes
-//     the mean correction of its faces. Projecting the increment rather than u keeps the second
-//     order in time (projecting u at every stage measured 0.99). Gravity enters the increment, so
-//     a fluid at rest has the increment g, whose face projection is exactly rho_f g / rho_f = g:
-//     the pool stays at rest across any density jump (to the solver's tolerance). At a wall the
-//     face's pre-projection value is the adjacent cell's (Neumann pressure from the normal
-//     momentum balance), so wall cells see the same correction as inner cells.
+//     result is second order in time for explicit and Crank-Nicolson viscosity. (Or one
+//     Bell-Colella-Glaz stage: solvers/ns_bcg.cpp.)
+//  3. W = u' / dt is projected approximately (Almgren, Bell & Szymczak 1996): its face average
+//     is projected exactly with beta = 1/rho on faces, each cell takes the mean correction of its
+//     faces, and the corrector adds the increment to the lagged pressure acceleration. Projecting
+//     only the increment (u' - u^n) / dt let the cell divergence grow without bound at walls;
+//     projecting u without the lagged pressure was first order in time (0.99). Gravity enters W,
+//     so a fluid at rest has W = g on every face, which the face projection balances exactly
+//     (rho_f g / rho_f): the pool stays at rest across any density jump. At a wall the face's
+//     pre-projection value is the adjacent cell's tendency (the normal momentum balance), so wall
+//     cells see the same correction as inner cells.
 //
 // Walls: no-slip (moving tangentially: the cavity lid), free-slip, axis; periodic; solid cells
 // (a fluid mask) at rest in the r-z plane, optionally spinning (u_theta = omega r: the mill's
