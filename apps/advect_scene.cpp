@@ -4,6 +4,7 @@
 
 #include "apps/common_keys.hpp"
 #include "core/boundary.hpp"
+#include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
 #include "solvers/scalar_advection.hpp"
 #include "solvers/vof_advection.hpp"
@@ -146,12 +147,7 @@ class AdvectModel final : public Model {
     mass0_ = mass();
   }
 
-  double mass() const {
-    const Grid g = grid_;
-    const ConstView c = store_["c"].view();
-    return parallel_reduce("advect_mass", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
-                           [=](int i, int j, int k) { return c(i, j, k) * g.cell_volume(i, j, k); });
-  }
+  double mass() const { return volume_integral(store_["c"].view(), grid_); }
 
   DtLimit stable_dt(double t) override {
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};

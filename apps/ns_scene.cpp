@@ -10,6 +10,7 @@
 #include "apps/common_keys.hpp"
 #include "apps/ghia1982.hpp"
 #include "core/atomic_file.hpp"
+#include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
 #include "solvers/ns_stepper.hpp"
 
@@ -279,12 +280,7 @@ class NsModel final : public Model {
   }
 
  private:
-  double liquid_volume() const {
-    const Grid g = grid_;
-    const ConstView a = store_["alpha"].view();
-    return parallel_reduce("liquid_volume", cell_box(g.n), 0.0, [](double x, double y) { return x + y; },
-                           [=](int i, int j, int k) { return a(i, j, k) * g.cell_volume(i, j, k); });
-  }
+  double liquid_volume() const { return volume_integral(store_["alpha"].view(), grid_); }
   // The surge front: the largest x at which the bottom row holds liquid (alpha > 1/2), with the
   // partial cell's fraction added.
   double front_position() const {

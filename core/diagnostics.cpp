@@ -57,4 +57,10 @@ FieldHealth field_health(ConstView f, const Grid& g) {
   return h;
 }
 
+double volume_integral(ConstView f, const Grid& grid) {
+  const Grid g = grid;
+  return parallel_reduce("volume_integral", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                         [=](int i, int j, int k) { return f(i, j, k) * g.cell_volume(i, j, k); });
+}
+
 }  // namespace slurry

@@ -19,4 +19,8 @@ struct FieldHealth {
 
 FieldHealth field_health(ConstView f, const Grid& grid);
 
+// The integral of f over the interior, sum f V [field unit times m^3; per metre of depth in 2-D,
+// the full annulus on axisymmetric grids]: mass and volume budgets.
+double volume_integral(ConstView f, const Grid& grid);
+
 }  // namespace slurry

@@ -89,6 +89,14 @@ inline Box cell_box(const std::array<int, 3>& n) {
   return b;
 }
 
+// The faces normal to direction d of an extent n: n[d] + 1 of them, stored on the low face of
+// each cell (face fields are cell-shaped).
+inline Box face_box(const std::array<int, 3>& n, int d) {
+  Box b = cell_box(n);
+  b.hi[d] += 1;
+  return b;
+}
+
 inline constexpr std::ptrdiff_t serial_threshold = 4096;
 
 // f(idx) for idx in [0, n). `name` labels the launch for profilers.

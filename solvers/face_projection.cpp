@@ -45,8 +45,7 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
   for (int d = 0; d < g.dim; ++d) {
     const ConstView in = d == 0 ? beta_x : d == 1 ? beta_y : beta_z;
     const View out = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
+    const Box faces = face_box(g.n, d);
     // On a periodic direction face n is face 0: both take face 0's value, as the solver does.
     const bool periodic = pbc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
     const int n = g.n[d];
@@ -79,8 +78,7 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
     const ConstView beta = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
     const View u = d == 0 ? ux : d == 1 ? uy : uz;
     const ConstView p = phi, m = work_["mask"].view();
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
+    const Box faces = face_box(g.n, d);
     parallel_for("proj_correct", faces, [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
       lo[d] -= 1;

@@ -56,8 +56,7 @@ void Multigrid::set_coefficients(ConstView a, ConstView bx, ConstView by, ConstV
   for (int d = 0; d < g.dim; ++d) {
     const ConstView bin = d == 0 ? bx : d == 1 ? by : bz;
     const View b = L.v(d == 0 ? "bx" : d == 1 ? "by" : "bz");
-    Box faces = interior(g);
-    faces.hi[d] += 1;
+    const Box faces = face_box(g.n, d);
     parallel_for("mg_b_fine", faces, [=](int i, int j, int k) { b(i, j, k) = bin(i, j, k); });
   }
   singular_ = true;
@@ -166,8 +165,7 @@ void Multigrid::coarsen_coefficients(int l) {
       const char* bn = d == 0 ? "bx" : d == 1 ? "by" : "bz";
       const ConstView fb = F.c(bn);
       const View cb = C.v(bn);
-      Box faces = interior(cg);
-      faces.hi[d] += 1;
+      const Box faces = face_box(cg.n, d);
       const auto t = transverse(d);
       int o1[3] = {0, 0, 0}, o2[3] = {0, 0, 0};
       o1[t[0]] = 1;
@@ -190,8 +188,7 @@ void Multigrid::coarsen_coefficients(int l) {
     const auto t = transverse(d);
     const int nf = fg.n[d];
     const bool periodic = bc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
-    Box faces = interior(cg);
-    faces.hi[d] += 1;
+    const Box faces = face_box(cg.n, d);
     parallel_for("mg_coarsen_faces", faces, [=](int I, int J, int K) {
       const int C3[3] = {I, J, K};
       double area = 0, sum = 0;
@@ -246,8 +243,7 @@ void Multigrid::finish_level(int l) {
     const bool dir_lo = bc_.face[std::size_t(2 * d)] == PoissonBcType::dirichlet;
     const bool dir_hi = bc_.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet;
     const int n = g.n[d];
-    Box faces = interior(g);
-    faces.hi[d] += 1;
+    const Box faces = face_box(g.n, d);
     // Faces 0 .. n - 1 in parallel; on a periodic direction face n is face 0 again.
     Box lower = faces;
     lower.hi[d] = n;

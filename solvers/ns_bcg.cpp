@@ -19,8 +19,6 @@ namespace slurry {
 
 namespace {
 
-std::string face_name_of(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
-
 // The time-centred state of q on the face between cells lo and hi = lo + e_d, seen from cell c
 // (c = lo: the state at its high side; c = hi: at its low side). vel[e] are the cell velocity
 // components (ghosts filled), f the forcing of q.
@@ -84,10 +82,9 @@ void NsStepper::bcg_advection(double dt) {
   // Normal velocities on their faces, then the exact projection.
   for (int d = 0; d < g.dim; ++d) {
     const EdgeState es{g, vel[d], s_[e1_[std::size_t(d)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
-    const ConstView Un = s_[face_name_of("U_adv_", d)].view();
-    const View U = s_[face_name_of("U_pre_", d)].view();
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
+    const ConstView Un = s_[face_field("U_adv_", d)].view();
+    const View U = s_[face_field("U_pre_", d)].view();
+    const Box faces = face_box(g.n, d);
     const int n = g.n[d];
     const bool periodic = bc_.periodic(d);
     parallel_for("bcg_edge_velocity", faces, [=](int i, int j, int k) {

@@ -10,15 +10,6 @@
 
 namespace slurry {
 
-namespace {
-std::string face_field(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
-Box face_box(const Grid& g, int d) {
-  Box b = cell_box(g.n);
-  b.hi[d] += 1;
-  return b;
-}
-}  // namespace
-
 // The implicit viscous solves: one multigrid per velocity component (their boundary types differ).
 struct NsStepper::Implicit {
   Grid grid;
@@ -168,7 +159,7 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   fill_ghosts(mu, g, bc_, FieldRole::scalar);
   for (int d = 0; d < g.dim; ++d) {
     const View be = s_[face_field("beta_", d)].view(), mf = s_[face_field("mu_", d)].view();
-    parallel_for("ns_face_properties", face_box(g, d), [=](int i, int j, int k) {
+    parallel_for("ns_face_properties", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k};
       lo[d] -= 1;
       be(i, j, k) = 2.0 / (rho(i, j, k) + rho(lo[0], lo[1], lo[2]));
@@ -198,7 +189,7 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
     const View P = pre_too ? s_[face_field("U_pre_", d)].view() : View{};
     const int n = g.n[d];
     const bool periodic = bc_.periodic(d);
-    parallel_for("ns_face_values", face_box(g, d), [=](int i, int j, int k) {
+    parallel_for("ns_face_values", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
       const int f = hi[d];
       if (periodic && (f == 0 || f == n)) { lo[d] = n - 1; hi[d] = 0; }
@@ -271,28 +262,20 @@ StableDt NsStepper::stable_dt(double cfl) const {
   ConstView c[3];
   for (int d = 0; d < g.dim; ++d) c[d] = s_[vel_[std::size_t(d)]].view();
   const ConstView cx = c[0], cy = c[1], cz = c[2];
-  // The unsplit MUSCL advection needs the summed CFL number below its limit.
-  const double rate = parallel_reduce(
-      "ns_cfl", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
+  // One pass for both rates: the unsplit MUSCL advection needs the summed CFL number below its
+  // limit, the VOF sweeps |u_d| dt / h_d <= 1/2 per direction (0.4: face velocities can exceed
+  // cell velocities by the interpolation).
+  struct Rates { double sum, dir; };
+  const Rates rate = parallel_reduce(
+      "ns_cfl", cell_box(g.n), Rates{0.0, 0.0},
+      [](Rates a, Rates b) { return Rates{std::max(a.sum, b.sum), std::max(a.dir, b.dir)}; },
       [=](int i, int j, int k) {
-        double r = std::fabs(cx(i, j, k)) / g.h[0] + std::fabs(cy(i, j, k)) / g.h[1];
-        if (g.dim == 3) r += std::fabs(cz(i, j, k)) / g.h[2];
-        return r;
+        const double rx = std::fabs(cx(i, j, k)) / g.h[0], ry = std::fabs(cy(i, j, k)) / g.h[1];
+        const double rz = g.dim == 3 ? std::fabs(cz(i, j, k)) / g.h[2] : 0.0;
+        return Rates{rx + ry + rz, std::max({rx, ry, rz})};
       });
-  StableDt out{rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity(), "advective CFL"};
-  if (variable_) {
-    // The VOF sweeps need |U| dt / h <= 1/2 per direction; face velocities can exceed cell
-    // velocities by the interpolation, so 0.4 leaves a margin.
-    double per_dir = 0.0;
-    for (int d = 0; d < g.dim; ++d) {
-      const ConstView q = c[d];
-      const double hd = g.h[d];
-      per_dir = std::max(per_dir, parallel_reduce(
-          "ns_vof_rate", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
-          [=](int i, int j, int k) { return std::fabs(q(i, j, k)) / hd; }));
-    }
-    if (per_dir > 0 && 0.4 / per_dir < out.dt) out = {0.4 / per_dir, "VOF sweep fraction 0.4"};
-  }
+  StableDt out{rate.sum > 0 ? cfl / rate.sum : std::numeric_limits<double>::infinity(), "advective CFL"};
+  if (variable_ && rate.dir > 0 && 0.4 / rate.dir < out.dt) out = {0.4 / rate.dir, "VOF sweep fraction 0.4"};
   if (theta_ == 0.0) {
     double inv_h2 = 0;
     for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);
@@ -406,7 +389,7 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
       const View b = im.work[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
       const bool periodic = bc_.periodic(d);
       const int n = g.n[d];
-      parallel_for("ns_visc_b", face_box(g, d), [=](int i, int j, int k) {
+      parallel_for("ns_visc_b", face_box(g.n, d), [=](int i, int j, int k) {
         int src[3] = {i, j, k};
         if (periodic && src[d] == n) src[d] = 0;
         b(i, j, k) = in(src[0], src[1], src[2]);
@@ -540,7 +523,7 @@ void NsStepper::faces_from_projection(const char* prefix, double dt) {
   for (int d = 0; d < g.dim; ++d) {
     const ConstView post = s_[face_field("U_post_", d)].view();
     const View U = s_[face_field(prefix, d)].view();
-    parallel_for("ns_faces_from_projection", face_box(g, d), [=](int i, int j, int k) { U(i, j, k) = dt * post(i, j, k); });
+    parallel_for("ns_faces_from_projection", face_box(g.n, d), [=](int i, int j, int k) { U(i, j, k) = dt * post(i, j, k); });
   }
 }
 

@@ -112,6 +112,8 @@ class NsStepper {
 
  private:
   struct Implicit;
+  // The name of a face field: prefix + x, y or z.
+  static std::string face_field(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
   void properties(const std::string& alpha_a, const std::string& alpha_b);
   void face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
                        const std::vector<std::string>* base = nullptr, double base_scale = 0.0);

@@ -65,8 +65,7 @@ double VofAdvection::stable_dt(ConstView ux, ConstView uy, ConstView uz, double 
   double rate = 0.0;
   for (int d = 0; d < g.dim; ++d) {
     const ConstView U = u[d];
-    Box faces = cell_box(g.n);
-    faces.hi[d] += 1;
+    const Box faces = face_box(g.n, d);
     const int n = g.n[d];
     rate = std::max(rate, parallel_reduce(
         "vof_rate", faces, 0.0, [](double x, double y) { return std::max(x, y); },
@@ -83,14 +82,6 @@ double VofAdvection::stable_dt(ConstView ux, ConstView uy, ConstView uz, double 
         }));
   }
   return rate > 0 ? fraction / rate : std::numeric_limits<double>::infinity();
-}
-
-double VofAdvection::volume(const std::string& field) const {
-  const Grid g = s_.grid();
-  const ConstView a = s_[field].view();
-  return parallel_reduce(
-      "vof_volume", cell_box(g.n), 0.0, [](double x, double y) { return x + y; },
-      [=](int i, int j, int k) { return a(i, j, k) * g.cell_volume(i, j, k); });
 }
 
 }  // namespace slurry

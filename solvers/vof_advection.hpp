@@ -40,8 +40,6 @@ class VofAdvection {
   double stable_dt(ConstView ux, ConstView uy, ConstView uz, double fraction) const;
   // The sweep order alternates with the step count; a resumed run sets it to continue exactly.
   void set_step_count(long steps) { steps_ = steps; }
-  // Integral of alpha over the domain [m^3 per radian * 2 pi on axisymmetric grids].
-  double volume(const std::string& field) const;
 
  private:
   void sweep(int d, const std::string& in, const std::string& out, ConstView u, ConstView a0, double dt);
