@@ -13,7 +13,11 @@ target_link_libraries(bench_poisson PRIVATE Eigen3::Eigen)
 # hypre (a peer, optional): Debian's libhypre-dev, built with MPI.
 find_library(HYPRE_LIBRARY NAMES HYPRE)
 find_path(HYPRE_INCLUDE_DIR HYPRE.h PATH_SUFFIXES hypre)
-find_package(MPI COMPONENTS C CXX)
+# MPI only with hypre: ParaView's packages bring Open MPI's runtime without its headers, and
+# FindMPI then fails the whole configure on the missing include directory.
+if(HYPRE_LIBRARY AND HYPRE_INCLUDE_DIR)
+  find_package(MPI COMPONENTS C CXX)
+endif()
 if(HYPRE_LIBRARY AND HYPRE_INCLUDE_DIR AND MPI_C_FOUND AND MPI_CXX_FOUND)
   message(STATUS "bench_poisson: hypre peer from ${HYPRE_LIBRARY}")
   target_compile_definitions(bench_poisson PRIVATE SLURRY_HAVE_HYPRE)
