@@ -143,11 +143,7 @@ class NsModel final : public Model {
     if (opt_.two_fluid) f.push_back("alpha");
     return f;
   }
-  std::vector<std::string> state_fields() const override {
-    std::vector<std::string> f = ns_->state();
-    for (const auto& g : ns_->pressure_gradient()) f.push_back(g);
-    return f;
-  }
+  std::vector<std::string> state_fields() const override { return ns_->state(); }
 
   void initialise() override {
     const Grid g = grid_;
@@ -183,7 +179,7 @@ class NsModel final : public Model {
 
   void restarted(long long step) override {
     steps_ = long(step);
-    ns_->set_step_count(long(step));
+    ns_->restored(long(step));
   }
 
   DtLimit stable_dt(double) override {
@@ -208,9 +204,7 @@ class NsModel final : public Model {
     if (!ns_->last_viscous_stats().converged) ++unconverged_viscous_;
   }
   std::vector<std::pair<std::string, std::string>> candidates() const override {
-    std::vector<std::pair<std::string, std::string>> c;
-    for (std::size_t d = 0; d < ns_->state().size(); ++d) c.push_back({ns_->state()[d], ns_->candidates()[d]});
-    return c;
+    return ns_->monitored();
   }
   void commit() override {
     ns_->commit();

@@ -59,12 +59,14 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
                         g.dim == 3 ? work_["bz"].cview() : ConstView{}, mask);
 }
 
-SolveStats FaceProjection::project(View ux, View uy, View uz, View phi) {
+SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstView source, double source_scale) {
   const Grid g = grid_;
-  // f = -D / V, so that the multigrid's V f is -D.
+  // f = S - D / V, so that the multigrid's V f is V S - D: the corrected net outflow is V S.
   const View rhs = work_["rhs"].view();
+  const bool has_source = source.p != nullptr;
   parallel_for("proj_divergence", cell_box(g.n), [=](int i, int j, int k) {
-    rhs(i, j, k) = -net_outflow(g, ux, uy, uz, i, j, k) / g.cell_volume(i, j, k);
+    const double s = has_source ? source_scale * source(i, j, k) : 0.0;
+    rhs(i, j, k) = s - net_outflow(g, ux, uy, uz, i, j, k) / g.cell_volume(i, j, k);
   });
   const SolveStats st = mg_->solve(phi, work_["rhs"].view());
 

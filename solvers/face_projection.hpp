@@ -31,8 +31,9 @@ class FaceProjection {
   FaceProjection(const Grid& grid, const BoundarySet& velocity_bc, MultigridOptions options = {});
   // beta = 1/rho on faces [m^3/kg]; an empty bz in 2-D; mask as for the multigrid.
   void set_coefficient(ConstView beta_x, ConstView beta_y, ConstView beta_z, ConstView mask = {});
-  // Projects (ux, uy, uz) in place; phi is the initial guess in and the potential out.
-  SolveStats project(View ux, View uy, View uz, View phi);
+  // Projects (ux, uy, uz) in place; phi is the initial guess in and the potential out. With a
+  // source S (cell field, times source_scale) the result has sum_f A_f U_f = V S instead of 0.
+  SolveStats project(View ux, View uy, View uz, View phi, ConstView source = {}, double source_scale = 1.0);
   // max over cells of |sum_f A_f U_f| / V [1/s]: the discrete divergence.
   double max_divergence(ConstView ux, ConstView uy, ConstView uz) const;
 

@@ -96,11 +96,14 @@ void NsStepper::bcg_advection(double dt) {
       U(i, j, k) = (wall || solid) ? 0.0 : es.upwind(d, i, j, k, Un(i, j, k));
     });
   }
-  proj_.project(s_["U_pre_x"].view(), s_["U_pre_y"].view(), g.dim == 3 ? s_["U_pre_z"].view() : View{}, s_["phi_adv"].view());
+  // The source of the phase's projection holds for these face velocities too (S at t^{n+1/2}).
+  proj_.project(s_[face_field("U_pre_", 0)].view(), s_[face_field("U_pre_", 1)].view(),
+                g.dim == 3 ? s_[face_field("U_pre_", 2)].view() : View{}, s_[field("phi_adv") + "__next"].view(),
+                source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
 
   // Every component upwinded by the projected face velocities, in flux form.
-  const ConstView ux = s_["U_pre_x"].view(), uy = s_["U_pre_y"].view();
-  const ConstView uz = g.dim == 3 ? s_["U_pre_z"].cview() : ConstView{};
+  const ConstView ux = s_[face_field("U_pre_", 0)].view(), uy = s_[face_field("U_pre_", 1)].view();
+  const ConstView uz = g.dim == 3 ? s_[face_field("U_pre_", 2)].cview() : ConstView{};
   for (int c = 0; c < nc_; ++c) {
     const EdgeState es{g, s_[vel_[std::size_t(c)]].view(), s_[e1_[std::size_t(c)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
     const View o = s_[e2_[std::size_t(c)]].view();
@@ -124,10 +127,11 @@ SolveStats NsStepper::step_bcg(double dt) {
   const Grid g = s_.grid();
   // 1. The forcing at t^n: everything but advection (the explicit viscous term when explicit;
   //    with Crank-Nicolson its explicit half is added below).
-  explicit_part(vel_, e1_, false);
+  copy_field(field("phi_adv"), field("phi_adv") + "__next");
+  explicit_part(vel_, e1_, "U_adv_", false);
   implicit_operator_at_old(vel_);
   if (!lold_.empty()) {
-    const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{};
+    const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{};
     const bool variable = variable_;
     const double rho0 = opt_.rho, w = 1.0 / (1.0 - theta_);
     for (int c = 0; c < nc_; ++c) {
@@ -141,14 +145,15 @@ SolveStats NsStepper::step_bcg(double dt) {
   // 2-3. Face velocities at t^{n+1/2} and the advective terms.
   bcg_advection(dt);
   // E = the forcing without its implicit viscous part, plus advection.
-  explicit_part(vel_, e1_, false);
+  explicit_part(vel_, e1_, "U_adv_", false);
   for (int c = 0; c < nc_; ++c) {
     const View e = s_[e1_[std::size_t(c)]].view();
     const ConstView a = s_[e2_[std::size_t(c)]].view();
     parallel_for("bcg_explicit_part", cell_box(g.n), [=](int i, int j, int k) { e(i, j, k) += a(i, j, k); });
   }
   // 4. One stage, one approximate projection; its face velocities advect the next step.
-  const SolveStats st = stage(next_, false, dt, true);
+  predict(next_, false, dt);
+  const SolveStats st = project(next_, dt, true);
   faces_from_projection("U_adv_next_", dt);
   return st;
 }

@@ -27,7 +27,7 @@ FieldRole NsStepper::role(int c) const {
   return c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z;
 }
 
-ConstView NsStepper::fluid() const { return has_solid_ ? s_["fluid"].cview() : ConstView{}; }
+ConstView NsStepper::fluid() const { return has_solid_ ? s_[field("fluid")].cview() : ConstView{}; }
 
 NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options)
     : s_(store), bc_(bc), opt_(options), proj_(store.grid(), bc, options.pressure) {
@@ -44,7 +44,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   theta_ = opt_.viscous == ViscousScheme::explicit_euler ? 0.0 : opt_.viscous == ViscousScheme::backward_euler ? 1.0 : 0.5;
   const char* names[3] = {"u", "v", "w"};
   for (int c = 0; c < nc_; ++c) {
-    const std::string n = names[c];
+    const std::string n = field(names[c]);
     vel_.push_back(n);
     if (!s_.has(n)) s_.add(n, "m/s");
     star_.push_back(n + "__star");
@@ -57,30 +57,48 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
       s_.add(lold_.back(), "Pa/m");
     }
   }
+  in_plane_star_.assign(star_.begin(), star_.begin() + g.dim);
+  in_plane_next_.assign(next_.begin(), next_.begin() + g.dim);
+  in_plane_e1_.assign(e1_.begin(), e1_.begin() + g.dim);
+  // The time level and its candidates, in the same order (state(), candidates()).
   state_ = vel_;
-  for (int d = 0; d < g.dim; ++d) gradient_.push_back(face_field("gp_", d));
-  gradient_.push_back("p");  // the projections' potential: their initial guess
-  for (int d = 0; d < g.dim; ++d) gradient_.push_back(face_field("U_adv_", d));
+  if (variable_) {
+    const std::string a = field("alpha");
+    if (!s_.has(a)) s_.add(a, "1");
+    s_.add(a + "__next", "1");
+    s_.add(field("rho"), "kg/m^3");
+    s_.add(field("mu"), "Pa s");
+    state_.push_back(a);
+    next_.push_back(a + "__next");
+    vof_ = std::make_unique<VofAdvection>(s_, a, bc_, opt_.vof);
+  }
   for (int d = 0; d < g.dim; ++d) {
     for (const char* p : {"U_adv_", "U_adv_next_", "U_pre_", "U_post_"}) s_.add(face_field(p, d), "m/s");
+    if (!opt_.bcg) s_.add(face_field("U_star_", d), "m/s");  // the Heun predictor's faces
     s_.add(face_field("beta_", d), "m^3/kg");
     s_.add(face_field("mu_", d), "Pa s");
     s_.add(face_field("gp_", d), "m/s^2");
+    s_.add(face_field("gp_next_", d), "m/s^2");
     for (double& v : s_[face_field("beta_", d)].storage()) v = 1.0 / opt_.rho;
     for (double& v : s_[face_field("mu_", d)].storage()) v = opt_.mu;
+    state_.push_back(face_field("gp_", d));
+    next_.push_back(face_field("gp_next_", d));
   }
-  s_.add("p", "Pa");
-  s_.add("phi_adv", "Pa s");
-  if (variable_) {
-    if (!s_.has("alpha")) s_.add("alpha", "1");
-    s_.add("alpha__next", "1");
-    s_.add("rho", "kg/m^3");
-    s_.add("mu", "Pa s");
-    state_.push_back("alpha");
-    next_.push_back("alpha__next");
-    vof_ = std::make_unique<VofAdvection>(s_, "alpha", bc_, opt_.vof);
+  // p: the pressure [Pa] (up to a constant in a closed domain): the sum of the final
+  // projections' increments from the initial pressure. phi: the last final projection's
+  // potential, the next one's initial guess; phi_adv the same for the MAC projection.
+  for (const char* c : {"p", "phi", "phi_adv"}) {
+    s_.add(field(c), "Pa");
+    s_.add(field(c) + "__next", "Pa");
+    if (std::string(c) == "phi_adv" && !opt_.bcg) continue;  // only Bell-Colella-Glaz carries it
+    state_.push_back(field(c));
+    next_.push_back(field(c) + "__next");
   }
-  proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{});
+  for (int d = 0; d < g.dim; ++d) {
+    state_.push_back(face_field("U_adv_", d));
+    next_.push_back(face_field("U_adv_next_", d));
+  }
+  set_projection_faces();
   if (theta_ > 0) {
     implicit_ = std::make_unique<Implicit>(g);
     for (int c = 0; c < nc_; ++c) {
@@ -113,20 +131,66 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double 
   const Grid g = s_.grid();
   if (solid_cells.size() != g.cells()) throw std::invalid_argument("set_solid: one flag per cell");
   if (omega != 0.0 && !opt_.swirl) throw std::invalid_argument("a spinning solid needs the axisymmetric swirl");
-  if (!s_.has("fluid")) s_.add("fluid", "1");
+  if (!s_.has(field("fluid"))) s_.add(field("fluid"), "1");
   has_solid_ = true;
   omega_ = omega;
-  const View m = s_["fluid"].view();
-  for (double& v : s_["fluid"].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
+  const View m = s_[field("fluid")].view();
+  for (double& v : s_[field("fluid")].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
   const unsigned char* sc = solid_cells.data();
   parallel_for("ns_solid", cell_box(g.n), [=](int i, int j, int k) {
     m(i, j, k) = sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : 1.0;
   });
   // Periodic ghosts of the mask, so faces across a periodic boundary see the solid.
   fill_ghosts(m, g, bc_, FieldRole::scalar);
-  proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{}, fluid());
+  set_projection_faces();
   last_setup_dt_ = -1.0;
   impose_solid(vel_);
+}
+
+void NsStepper::set_extra_force(const std::vector<std::string>& fields) {
+  if (!fields.empty() && fields.size() != std::size_t(nc_))
+    throw std::invalid_argument("set_extra_force: one field per velocity component (" + std::to_string(nc_) + ")");
+  for (const auto& f : fields)
+    if (!s_.has(f)) throw std::invalid_argument("set_extra_force: no field '" + f + "' in the store");
+  force_ = fields;
+}
+
+void NsStepper::set_projection_coefficient(const std::vector<std::string>& faces) {
+  if (!faces.empty() && faces.size() != std::size_t(s_.grid().dim))
+    throw std::invalid_argument("set_projection_coefficient: one face field per direction");
+  for (const auto& f : faces)
+    if (!s_.has(f)) throw std::invalid_argument("set_projection_coefficient: no field '" + f + "' in the store");
+  beta_external_ = faces;
+  set_projection_faces();
+}
+
+void NsStepper::set_projection_source(const std::string& cell_field) {
+  if (!cell_field.empty() && !s_.has(cell_field))
+    throw std::invalid_argument("set_projection_source: no field '" + cell_field + "' in the store");
+  source_ = cell_field;
+}
+
+// The projection's coefficient: the caller's faces, or this phase's 1/rho.
+void NsStepper::set_projection_faces() {
+  const Grid& g = s_.grid();
+  ConstView b[3] = {};
+  for (int d = 0; d < g.dim; ++d)
+    b[d] = beta_external_.empty() ? s_[face_field("beta_", d)].cview() : s_[beta_external_[std::size_t(d)]].cview();
+  proj_.set_coefficient(b[0], b[1], b[2], fluid());
+}
+
+std::vector<std::pair<std::string, std::string>> NsStepper::monitored() const {
+  std::vector<std::pair<std::string, std::string>> m;
+  const std::size_t n = std::size_t(nc_) + (variable_ ? 1 : 0);
+  for (std::size_t c = 0; c < n; ++c) m.push_back({state_[c], next_[c]});
+  return m;
+}
+
+void NsStepper::copy_field(const std::string& from, const std::string& to) {
+  const Grid& g = s_.grid();
+  const ConstView a = s_[from].view();
+  const View b = s_[to].view();
+  parallel_for("ns_copy", cell_box(g.n), [=](int i, int j, int k) { b(i, j, k) = a(i, j, k); });
 }
 
 void NsStepper::impose_solid(const std::vector<std::string>& fields) {
@@ -148,7 +212,7 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   if (!variable_) return;
   const Grid g = s_.grid();
   const ConstView a = s_[alpha_a].view(), b = s_[alpha_b].view();
-  const View rho = s_["rho"].view(), mu = s_["mu"].view();
+  const View rho = s_[field("rho")].view(), mu = s_[field("mu")].view();
   const double rs = opt_.rho, ra = opt_.rho_air, ms = opt_.mu, ma = opt_.mu_air;
   parallel_for("ns_mixture", cell_box(g.n), [=](int i, int j, int k) {
     const double al = std::clamp(0.5 * (a(i, j, k) + b(i, j, k)), 0.0, 1.0);
@@ -166,7 +230,7 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
       mf(i, j, k) = 0.5 * (mu(i, j, k) + mu(lo[0], lo[1], lo[2]));
     });
   }
-  proj_.set_coefficient(s_["beta_x"].view(), s_["beta_y"].view(), g.dim == 3 ? s_["beta_z"].cview() : ConstView{}, fluid());
+  set_projection_faces();
   last_setup_dt_ = -1.0;
 }
 
@@ -211,26 +275,36 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
   }
 }
 
-// Approximate projection of the in-plane components of `cell` (an increment or a velocity).
+// Approximate projection of the in-plane components of `cell` (an increment or a velocity) with
+// the potential `potential` (initial guess in, result out). With `gradient` (a face-field base
+// name: gp_ or gp_next_) the cell correction c is taken from gp_ into it: gradient = gp - c.
 SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
-                                             double base_scale, bool keep_gradient) {
+                                             double base_scale, const char* gradient, const std::string& potential,
+                                             double source_scale) {
   const Grid g = s_.grid();
   face_velocities(cell, "U_post_", true, &base, base_scale);
-  const SolveStats st = proj_.project(s_["U_post_x"].view(), s_["U_post_y"].view(),
-                                      g.dim == 3 ? s_["U_post_z"].view() : View{}, s_["p"].view());
+  const ConstView src = source_.empty() ? ConstView{} : s_[source_].cview();
+  const SolveStats st = proj_.project(s_[face_field("U_post_", 0)].view(), s_[face_field("U_post_", 1)].view(),
+                                      g.dim == 3 ? s_[face_field("U_post_", 2)].view() : View{}, s_[potential].view(),
+                                      src, source_scale);
   const ConstView m = fluid();
   const bool masks = has_solid_;
+  const bool keep = gradient != nullptr;
   for (int d = 0; d < g.dim; ++d) {
     const ConstView pre = s_[face_field("U_pre_", d)].view(), post = s_[face_field("U_post_", d)].view();
     const View q = s_[cell[std::size_t(d)]].view();
-    const View gp = s_[face_field("gp_", d)].view();
+    const ConstView gp = s_[face_field("gp_", d)].view();
+    const View gout = keep ? s_[face_field(gradient, d)].view() : View{};
     parallel_for("ns_cell_correction", cell_box(g.n), [=](int i, int j, int k) {
-      if (masks && m(i, j, k) < 0.5) return;
+      if (masks && m(i, j, k) < 0.5) {
+        if (keep) gout(i, j, k) = gp(i, j, k);
+        return;
+      }
       int hi[3] = {i, j, k};
       hi[d] += 1;
       const double c = 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
       q(i, j, k) += c;
-      if (keep_gradient) gp(i, j, k) -= c;  // p^{n+1} = p^n + the increment found here
+      if (keep) gout(i, j, k) = gp(i, j, k) - c;  // p^{n+1} = p^n + the increment found here
     });
   }
   return st;
@@ -238,22 +312,25 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
 
 SolveStats NsStepper::project_initial() {
   const Grid g = s_.grid();
+  if (!beta_external_.empty()) set_projection_faces();
   if (variable_) {
-    properties("alpha", "alpha");
-    fill_ghosts(s_["alpha"].view(), g, bc_, FieldRole::scalar);
+    properties(field("alpha"), field("alpha"));
+    fill_ghosts(s_[field("alpha")].view(), g, bc_, FieldRole::scalar);
   }
   impose_solid(vel_);
-  const SolveStats st = approximate_projection(vel_, vel_, 1.0, false);
+  const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, field("phi"), 1.0);
   impose_solid(vel_);
   // The initial pressure: the gradient part of the initial tendency (gravity, advection), so
   // that the first step's predictor already carries it. Without it an implicit viscous solve
   // smooths the unbalanced g near the walls in the first step and leaves a rotational residue
   // (measured: 1e-6 m/s in the still pool, decaying only viscously).
   face_velocities(vel_, "U_adv_", false);
-  proj_.project(s_["U_adv_x"].view(), s_["U_adv_y"].view(), g.dim == 3 ? s_["U_adv_z"].view() : View{}, s_["phi_adv"].view());
-  explicit_part(vel_, e1_);
-  const std::vector<std::string> in_plane(e1_.begin(), e1_.begin() + g.dim);
-  approximate_projection(in_plane, vel_, 0.0, true);
+  proj_.project(s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
+                g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[field("phi_adv")].view(),
+                source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
+  explicit_part(vel_, e1_, "U_adv_");
+  approximate_projection(in_plane_e1_, vel_, 0.0, "gp_", field("phi"), 0.0);
+  copy_field(field("phi"), field("p"));  // W = E: phi is the pressure itself
   return st;
 }
 
@@ -290,16 +367,18 @@ StableDt NsStepper::stable_dt(double cfl) const {
   return out;
 }
 
-// E = -U.grad u + g + hoop terms + explicit viscous parts, per component, from the stage input.
-void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, bool advection) {
+void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out,
+                              const std::string& faces_prefix, bool advection) {
   const Grid g = s_.grid();
   for (int c = 0; c < nc_; ++c) fill_ghosts(s_[in[std::size_t(c)]].view(), g, bc_, role(c));
-  const ConstView ux = s_["U_adv_x"].view(), uy = s_["U_adv_y"].view();
-  const ConstView uz = g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{};
-  viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
+  const std::string fp = faces_prefix;
+  const ConstView ux = s_[face_field(fp.c_str(), 0)].view(), uy = s_[face_field(fp.c_str(), 1)].view();
+  const ConstView uz = g.dim == 3 ? s_[face_field(fp.c_str(), 2)].cview() : ConstView{};
+  viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
+                     g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
   ConstView uc[3] = {};
   for (int c = 0; c < std::min(nc_, 3); ++c) uc[c] = s_[in[std::size_t(c)]].view();
-  const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{}, muc = variable_ ? s_["mu"].cview() : ConstView{};
+  const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{}, muc = variable_ ? s_[field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
   const bool variable = variable_, explicit_visc = theta_ == 0.0, masks = has_solid_;
   const double rho0 = opt_.rho, mu0 = opt_.mu;
@@ -315,11 +394,14 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
     const double wall_omega = swirl ? omega_ : 0.0;
     const ConstView u0 = uc[0], u1 = uc[1], u2 = uc[2];
     const ConstView gp = swirl ? ConstView{} : s_[face_field("gp_", c)].cview();
+    const ConstView force = force_.empty() ? ConstView{} : s_[force_[std::size_t(c)]].cview();
+    const bool forced = force.p != nullptr;
     auto kernel = [=](auto tag, int i, int j, int k) {
       constexpr Reconstruction R = decltype(tag)::value;
       if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }
       const double r_c = variable ? rho(i, j, k) : rho0;
       double e = (advection ? advective_tendency<R>(g, q, ux, uy, uz, i, j, k) : 0.0) + gc - (swirl ? 0.0 : gp(i, j, k));
+      if (forced) e += force(i, j, k);
       if (has_swirl) {
         const double r = g.centre(0, i);
         if (c == 0) e += w(i, j, k) * w(i, j, k) / r;          // centripetal: u_theta^2 / r
@@ -354,8 +436,9 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
 void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
   if (lold_.empty()) return;
   const Grid g = s_.grid();
-  viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
-  const ConstView muc = variable_ ? s_["mu"].cview() : ConstView{};
+  viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
+                     g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
+  const ConstView muc = variable_ ? s_[field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
   const bool variable = variable_;
   const double mu0 = opt_.mu, w = 1.0 - theta_;
@@ -372,20 +455,20 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
   }
 }
 
-// One stage: out = u^n + dt P[(u' - u^n) / dt], where u' solves the (semi-)implicit momentum
-// equation with the stage's explicit part (E1, or the mean of E1 and E2).
-SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector, double dt, bool last) {
+void NsStepper::predict(const std::vector<std::string>& out, bool corrector, double dt) {
   const Grid g = s_.grid();
-  const ConstView rho = variable_ ? s_["rho"].cview() : ConstView{};
+  const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{};
   const bool variable = variable_;
   const double rho0 = opt_.rho;
   const ConstView m = fluid();
   const bool masks = has_solid_;
+  viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
+                     g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
   if (theta_ > 0 && (variable_ || dt != last_setup_dt_)) {
     // a = rho / (theta dt) + kappa mu / r^2 (+ the half-cell wall term beside solids); b = mu.
     Implicit& im = *implicit_;
     for (int d = 0; d < g.dim; ++d) {
-      const ConstView in = s_[face_field("mu_", d)].view();
+      const ConstView in = mu[d];
       const View b = im.work[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view();
       const bool periodic = bc_.periodic(d);
       const int n = g.n[d];
@@ -395,8 +478,7 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
         b(i, j, k) = in(src[0], src[1], src[2]);
       });
     }
-    viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
-    const ConstView muc = variable_ ? s_["mu"].cview() : ConstView{};
+    const ConstView muc = variable_ ? s_[field("mu")].cview() : ConstView{};
     const double mu0 = opt_.mu, th = theta_;
     for (int c = 0; c < nc_; ++c) {
       const View a = im.work["a"].view();
@@ -439,7 +521,6 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
     const double th = theta_;
     const bool swirl = c >= g.dim;
     const double om = omega_;
-    viscous::FaceMu mu{s_["mu_x"].cview(), s_["mu_y"].cview(), g.dim == 3 ? s_["mu_z"].cview() : ConstView{}};
     parallel_for("ns_visc_rhs", cell_box(g.n), [=](int i, int j, int k) {
       const double r_c = variable ? rho(i, j, k) : rho0;
       const double e = corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k);
@@ -465,8 +546,14 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
       visc_stats_.converged = ok;
     }
   }
+}
+
+SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bool last) {
+  const Grid g = s_.grid();
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
   // W = u' / dt is projected; u' already holds the lagged pressure gradient (the explicit part),
-  // so the projection finds the pressure increment, and the corrector adds it to the pressure.
+  // so the projection finds the pressure increment, and the final one adds it to the pressure.
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
     parallel_for("ns_w", cell_box(g.n), [=](int i, int j, int k) {
@@ -474,10 +561,16 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
     });
   }
   const std::vector<std::string> in_plane(out.begin(), out.begin() + g.dim);
-  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, last);
+  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
+                                               field("phi") + "__next", 1.0 / dt);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
     parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) { o(i, j, k) *= dt; });
+  }
+  if (last) {
+    const ConstView p = s_[field("p")].view(), phi = s_[field("phi") + "__next"].view();
+    const View pn = s_[field("p") + "__next"].view();
+    parallel_for("ns_pressure", cell_box(g.n), [=](int i, int j, int k) { pn(i, j, k) = p(i, j, k) + phi(i, j, k); });
   }
   impose_solid(out);
   return st;
@@ -485,13 +578,17 @@ SolveStats NsStepper::stage(const std::vector<std::string>& out, bool corrector,
 
 SolveStats NsStepper::step(double dt) {
   const Grid g = s_.grid();
+  if (!beta_external_.empty()) set_projection_faces();
+  // The projections iterate on the candidate potentials, starting from the current ones.
+  copy_field(field("phi"), field("phi") + "__next");
   // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the
   // last step's final projection (or by project_initial); each stage's projection leaves those
   // of its result, so a step costs two Poisson solves, not four.
   if (variable_) {
-    vof_->advance("alpha", "alpha__next", s_["U_adv_x"].view(), s_["U_adv_y"].view(),
-                  g.dim == 3 ? s_["U_adv_z"].cview() : ConstView{}, dt);
-    properties("alpha", "alpha__next");
+    const std::string a = field("alpha");
+    vof_->advance(a, a + "__next", s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
+                  g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, dt);
+    properties(a, a + "__next");
   }
   const SolveStats st = opt_.bcg ? step_bcg(dt) : step_heun(dt);
   double rate = 0.0;
@@ -506,12 +603,14 @@ SolveStats NsStepper::step(double dt) {
 }
 
 SolveStats NsStepper::step_heun(double dt) {
-  explicit_part(vel_, e1_);
+  explicit_part(vel_, e1_, "U_adv_");
   implicit_operator_at_old(vel_);
-  stage(star_, false, dt, false);
-  faces_from_projection("U_adv_", dt);
-  explicit_part(star_, e2_);
-  const SolveStats st = stage(next_, true, dt, true);
+  predict(star_, false, dt);
+  project(star_, dt, false);
+  faces_from_projection("U_star_", dt);
+  explicit_part(star_, e2_, "U_star_");
+  predict(next_, true, dt);
+  const SolveStats st = project(next_, dt, true);
   faces_from_projection("U_adv_next_", dt);
   return st;
 }
@@ -527,9 +626,26 @@ void NsStepper::faces_from_projection(const char* prefix, double dt) {
   }
 }
 
+void NsStepper::restored(long steps) {
+  if (vof_) vof_->set_step_count(steps);
+  const Grid g = s_.grid();
+  for (int d = 0; d < g.dim; ++d) {
+    if (!bc_.periodic(d)) continue;  // a wall's face n holds its prescribed 0, as written
+    const View U = s_[face_field("U_adv_", d)].view();
+    Box top = cell_box(g.n);
+    top.lo[d] = g.n[d];
+    top.hi[d] = g.n[d] + 1;
+    const int n = g.n[d];
+    parallel_for("ns_restore_periodic_face", top, [=](int i, int j, int k) {
+      int src[3] = {i, j, k};
+      src[d] -= n;
+      U(i, j, k) = U(src[0], src[1], src[2]);
+    });
+  }
+}
+
 void NsStepper::commit() {
   for (std::size_t c = 0; c < state_.size(); ++c) s_.swap(state_[c], next_[c]);
-  for (int d = 0; d < s_.grid().dim; ++d) s_.swap(face_field("U_adv_", d), face_field("U_adv_next_", d));
 }
 
 }  // namespace slurry

@@ -30,6 +30,14 @@
 //     pre-projection value is the adjacent cell's tendency (the normal momentum balance), so wall
 //     cells see the same correction as inner cells.
 //
+//  4. The pressure p [Pa] is the initial pressure (the gradient part of the initial tendency)
+//     plus every final projection's potential: the same increments the lagged gradient gp
+//     receives, so grad p / rho is gp on every interior face (second order on Taylor-Green).
+//
+// A step writes candidates only: u, alpha, gp, p, the potentials and U_adv of t^{n+1} go to
+// their __next / _next_ buffers, and commit() swaps them in, so a checkpoint (or last_good.h5
+// after a blow-up) always holds one time level. Every field name carries the phase's prefix.
+//
 // Walls: no-slip (moving tangentially: the cavity lid), free-slip, axis; periodic; solid cells
 // (a fluid mask) at rest in the r-z plane, optionally spinning (u_theta = omega r: the mill's
 // disks). The swirl needs no pressure (axisymmetric: no theta gradient). Inflow/outflow are for
@@ -51,6 +59,9 @@ namespace slurry {
 enum class ViscousScheme { explicit_euler, backward_euler, crank_nicolson };
 
 struct NsOptions {
+  // The phase's field prefix ("us_", "uf_", or "" for a single fluid): every field the stepper
+  // adds or reads is named prefix + name, so several phases live side by side in one FieldStore.
+  std::string prefix;
   double rho = 1.0;                                  // density (suspension with two fluids) [kg/m^3]
   double mu = 1e-3;                                  // dynamic viscosity [Pa s]
   bool two_fluid = false;                            // alpha of suspension in air
@@ -74,59 +85,99 @@ struct StableDt {
   const char* limit;   // "advective CFL", "explicit viscosity", "VOF sweep"
 };
 
+// One momentum phase. Its step is a short sequence of the public operations below (step_heun,
+// step_bcg); a model that couples phases (drag between grains and water, a source in the fluid's
+// projection) calls the same operations in its own order, with its own terms in between.
 class NsStepper {
  public:
-  // The store gets the velocity ("u", "v", and "w": z in 3-D, u_theta with swirl), and with
-  // two fluids "alpha"; plus the stepper's work fields (only those its options need).
+  // The store gets the velocity (prefix + "u", "v", and "w": z in 3-D, u_theta with swirl), and
+  // with two fluids prefix + "alpha"; plus the stepper's work fields (only those its options need).
   NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options);
   ~NsStepper();
+
+  // The store's name of one of this phase's fields: prefix + base.
+  std::string field(const std::string& base) const { return opt_.prefix + base; }
 
   // Solid cells: fluid(i, j, k) = 0 marks a solid; omega [rad/s] spins the solid about the axis
   // (axisymmetric swirl only). Call before project_initial().
   void set_solid(const std::vector<unsigned char>& solid_cells, double omega);
+  // An extra acceleration [m/s^2] per velocity component (cell fields the caller owns and fills
+  // before each step: a drag against another phase taken explicitly, a configuration stress),
+  // added to the explicit part E. An empty list removes it.
+  void set_extra_force(const std::vector<std::string>& fields);
+  // The projection's face coefficient (names of face fields the caller owns, one per direction,
+  // [m^3/kg]) in place of 1/rho: e.g. phi_f / rho_f for the fluid of a granular bed. The caller
+  // refreshes them before each step; an empty list returns to 1/rho.
+  void set_projection_coefficient(const std::vector<std::string>& faces);
+  // A cell source S [1/s]: the projected face velocities satisfy sum_f A_f U_f = V S instead of
+  // 0 (the caller's field; over a closed domain its volume integral must vanish). Empty: none.
+  void set_projection_source(const std::string& cell_field);
 
   // Largest stable dt for CFL number cfl and the explicit viscous limit, naming the binding one.
   StableDt stable_dt(double cfl) const;
-  // Advances t -> t + dt into the candidate fields; commit() makes them current.
+  // Advances t -> t + dt into the candidate fields; commit() makes them current. Nothing in
+  // state() changes before commit().
   SolveStats step(double dt);
+  // The time level: every field a checkpoint must hold to restart bit for bit (velocity, alpha,
+  // the pressure gradient over rho gp_x/y/z lagged into the next step, the pressure p [Pa], the
+  // projections' potentials (their initial guesses), the divergence-free face velocities
+  // U_adv_x/y/z of the velocity), and each one's candidate, in the same order.
   const std::vector<std::string>& state() const { return state_; }
-  // The cell pressure gradient over rho, gp_x/y/z [m/s^2], lagged into the next step, and the
-  // divergence-free face velocities U_adv_x/y/z of the state: with the state, what a checkpoint
-  // must hold to restart bit for bit.
-  const std::vector<std::string>& pressure_gradient() const { return gradient_; }
   const std::vector<std::string>& candidates() const { return next_; }
+  // The physical part of the state (velocity components, alpha) with their candidates: what a
+  // driver checks for blow-up before commit().
+  std::vector<std::pair<std::string, std::string>> monitored() const;
   void commit();
-  // Makes the initial velocity discretely compatible (one approximate projection).
+  // Makes the initial velocity discretely compatible (one approximate projection) and finds the
+  // initial pressure from the initial tendency.
   SolveStats project_initial();
+
+  // --- The operations a step is made of (each writes work or candidate fields only). ---
+  // E = -U.grad u + g - gp/rho + hoop terms + the explicit viscous parts + the extra force, per
+  // component of `in` into `out` [m/s^2], advected by the face velocities faces_prefix + x/y/z.
+  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, const std::string& faces_prefix,
+                     bool advection = true);
+  // u' = u^n + dt E_stage with the viscous part theta-implicit (one multigrid solve per
+  // component), into `out`; E_stage = E1, or (E1 + E2) / 2 for the corrector.
+  void predict(const std::vector<std::string>& out, bool corrector, double dt);
+  // out = u^n + dt P[(u' - u^n) / dt] with u' in `out`: the approximate projection of W = u' / dt
+  // with the projection's coefficient and source. `last`: the step's final projection, whose
+  // increment goes to the candidate pressure and pressure gradient.
+  SolveStats project(const std::vector<std::string>& out, double dt, bool last);
 
   // max over cells of |u^{n+1} - u^n| / dt of the last step [m/s^2]: the steady-state residual.
   double last_change_rate() const { return change_rate_; }
   // Worst viscous solve of the last step (converged, iterations, relres).
   const SolveStats& last_viscous_stats() const { return visc_stats_; }
   const NsOptions& options() const { return opt_; }
-  // A run resumed after `steps` steps: the VOF sweeps continue in the order they would have.
-  void set_step_count(long steps) {
-    if (vof_) vof_->set_step_count(steps);
-  }
+  // A run resumed after `steps` steps from a checkpoint (state() loaded, interior cells only):
+  // the VOF sweeps continue in the order they would have, and the periodic duplicate of each
+  // face velocity (face n, in the ghost layer) is rebuilt from face 0.
+  void restored(long steps);
   int components() const { return nc_; }
+  // The velocity component names (prefix + u, v, w) and the work buffers of the two stages.
+  const std::vector<std::string>& velocity() const { return vel_; }
 
  private:
   struct Implicit;
-  // The name of a face field: prefix + x, y or z.
-  static std::string face_field(const char* prefix, int d) { return std::string(prefix) + (d == 0 ? "x" : d == 1 ? "y" : "z"); }
+  // prefix + base + x, y or z: a face field of this phase.
+  std::string face_field(const char* base, int d) const {
+    return opt_.prefix + base + (d == 0 ? "x" : d == 1 ? "y" : "z");
+  }
   void properties(const std::string& alpha_a, const std::string& alpha_b);
+  void set_projection_faces();
   void face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
                        const std::vector<std::string>* base = nullptr, double base_scale = 0.0);
   SolveStats approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
-                                    double base_scale, bool keep_gradient);
-  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, bool advection = true);
+                                    double base_scale, const char* gradient, const std::string& potential,
+                                    double source_scale);
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);
   void bcg_advection(double dt);
   void implicit_operator_at_old(const std::vector<std::string>& un);
-  SolveStats stage(const std::vector<std::string>& out, bool corrector, double dt, bool last);
   void impose_solid(const std::vector<std::string>& fields);
   void faces_from_projection(const char* prefix, double dt);
+  void copy_field(const std::string& from, const std::string& to);
   FieldRole role(int c) const;
   ConstView fluid() const;
 
@@ -137,7 +188,9 @@ class NsStepper {
   double theta_ = 0.0;
   bool variable_ = false, has_solid_ = false;
   double omega_ = 0.0;
-  std::vector<std::string> vel_, state_, gradient_, star_, next_, e1_, e2_, lold_;
+  std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_, in_plane_star_, in_plane_next_, in_plane_e1_;
+  std::vector<std::string> force_, beta_external_;
+  std::string source_;
   FaceProjection proj_;
   std::unique_ptr<VofAdvection> vof_;
   std::unique_ptr<Implicit> implicit_;

@@ -61,11 +61,13 @@ inline Ran run_text(const std::string& text, const std::vector<std::string>& set
 }
 
 // The same for a scene file.
-inline Ran run_file(const std::string& file, const std::vector<std::string>& sets, const std::string& out) {
+inline Ran run_file(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
+                    const std::string& restart = "") {
   Ran r;
   LoadedScene l = load_scene_file(file, sets);
   RunOptions opt;
   opt.out_dir = out;
+  opt.restart = restart;
   opt.quiet = true;
   r.outcome = run_scene(l, opt);
   for (const auto& x : l.model->results(r.outcome.t)) r.results[x.name] = x.value;
