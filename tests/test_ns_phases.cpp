@@ -418,3 +418,31 @@ TEST_CASE("ns.sigkill_then_restart_ends_bit_for_bit") {
   CHECK(sa.fields.at("u").values == sb.fields.at("u").values);
   CHECK(sa.fields.at("p").values == sb.fields.at("p").values);
 }
+
+TEST_CASE("ns.pressure_hydrostatic_pool_two_fluids") {
+  // Suspension (1700 kg/m^3) 0.1 m deep under 0.1 m of air (1.2 kg/m^3), at rest: after 200 steps
+  // p(y) - p(top) is rho g depth on both sides of the interface, the air's weight above it and
+  // the suspension's below (the interface on a face: exact to round-off).
+  const auto dir = test::scratch_dir("ns_pool_pressure");
+  const test::Ran r = test::run_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/dam_break.toml",
+                                     {"grid.n=[16,32]", "grid.hi=[0.1,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.1,0.1]",
+                                      "ns.rho=1700", "ns.mu=0.02", "time.max_steps=200", "time.t_end=100", "output.interval=0"},
+                                     dir.string());
+  REQUIRE(r.outcome.code == exit_ok);
+  REQUIRE(r.outcome.step == 200);
+  const Snapshot s = read_snapshot((dir / "checkpoint.h5").string());
+  const std::vector<double>& p = s.fields.at("p").values;
+  const double g0 = 9.81, h = 0.2 / 32, top = 0.2;
+  auto exact = [&](double y) {  // p(y) - p(top) with p(top) = 0
+    return y >= 0.1 ? 1.2 * g0 * (top - y) : 1.2 * g0 * 0.1 + 1700 * g0 * (0.1 - y);
+  };
+  double err = 0;
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 16; ++i) {
+      const double y = (j + 0.5) * h, y_top = 0.2 - 0.5 * h;
+      err = std::max(err, std::fabs((p[std::size_t(j * 16 + i)] - p[std::size_t(31 * 16 + i)]) - (exact(y) - exact(y_top))));
+    }
+  MESSAGE("pool: max |p - rho g depth| = " << err << " Pa (bottom " << exact(0.5 * h) << " Pa)");
+  CHECK(err < 1e-9 * 1700 * g0 * 0.1);
+  CHECK(r.results.at("max_speed") < 1e-10);  // measured 2.7e-12 m/s
+}
