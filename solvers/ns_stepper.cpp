@@ -339,20 +339,23 @@ StableDt NsStepper::stable_dt(double cfl) const {
   ConstView c[3];
   for (int d = 0; d < g.dim; ++d) c[d] = s_[vel_[std::size_t(d)]].view();
   const ConstView cx = c[0], cy = c[1], cz = c[2];
-  // One pass for both rates: the unsplit MUSCL advection needs the summed CFL number below its
-  // limit, the VOF sweeps |u_d| dt / h_d <= 1/2 per direction (0.4: face velocities can exceed
-  // cell velocities by the interpolation).
-  struct Rates { double sum, dir; };
-  const Rates rate = parallel_reduce(
-      "ns_cfl", cell_box(g.n), Rates{0.0, 0.0},
-      [](Rates a, Rates b) { return Rates{std::max(a.sum, b.sum), std::max(a.dir, b.dir)}; },
+  // The unsplit MUSCL advection needs the summed CFL number below its limit.
+  const double rate = parallel_reduce(
+      "ns_cfl", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
       [=](int i, int j, int k) {
         const double rx = std::fabs(cx(i, j, k)) / g.h[0], ry = std::fabs(cy(i, j, k)) / g.h[1];
         const double rz = g.dim == 3 ? std::fabs(cz(i, j, k)) / g.h[2] : 0.0;
-        return Rates{rx + ry + rz, std::max({rx, ry, rz})};
+        return rx + ry + rz;
       });
-  StableDt out{rate.sum > 0 ? cfl / rate.sum : std::numeric_limits<double>::infinity(), "advective CFL"};
-  if (variable_ && rate.dir > 0 && 0.4 / rate.dir < out.dt) out = {0.4 / rate.dir, "VOF sweep fraction 0.4"};
+  StableDt out{rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity(), "advective CFL"};
+  if (variable_) {
+    // The sweeps' own bound on the face velocities they will move alpha by (U_adv): every swept
+    // fraction |U| dt A / V_donor <= 0.4. On an axisymmetric grid A / V of the first radial cell
+    // is 2 / h, twice what |u| / h says.
+    const double vof = vof_->stable_dt(s_[face_field("U_adv_", 0)].cview(), s_[face_field("U_adv_", 1)].cview(),
+                                       g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, 0.4);
+    if (vof < out.dt) out = {vof, "VOF sweep fraction 0.4"};
+  }
   if (theta_ == 0.0) {
     double inv_h2 = 0;
     for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);

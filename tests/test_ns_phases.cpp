@@ -446,3 +446,63 @@ TEST_CASE("ns.pressure_hydrostatic_pool_two_fluids") {
   CHECK(err < 1e-9 * 1700 * g0 * 0.1);
   CHECK(r.results.at("max_speed") < 1e-10);  // measured 2.7e-12 m/s
 }
+
+TEST_CASE("ns.vof_time_step_is_the_sweeps_bound_on_axisymmetric_grids") {
+  // Liquid flowing out of the axis: U_r on the face r = h, from the first radial cell, whose
+  // A / V is 2 / h. The stepper's dt must keep that swept fraction <= 0.4 (a bound from the cell
+  // velocity |u| / h allows 0.8, where the sweeps' boundedness is no longer guaranteed), and
+  // alpha, advanced with that dt, stays in [0, 1].
+  const int nr = 16, nz = 16;
+  const double h = 0.01;
+  const Grid g = Grid::make(Geometry::axisymmetric, {nr, nz, 1}, {0, 0, 0}, {nr * h, nz * h, 0}, 2);
+  FieldStore s(g);
+  BoundarySet bc;
+  bc.face[x_lo].type = BcType::axis;
+  bc.face[x_hi].type = bc.face[y_lo].type = bc.face[y_hi].type = BcType::no_slip;
+  NsOptions o;
+  o.two_fluid = true;
+  o.rho = 1000;
+  o.mu = 1e-3;
+  o.viscous = ViscousScheme::crank_nicolson;
+  NsStepper ns(s, bc, o);
+  // A radial jet from the axis in a band of rows, returning along the outer wall: the state's
+  // face velocities as the VOF will see them, and cell velocities their means.
+  const double U0 = 1.0;
+  const View Ur = s["U_adv_x"].view(), u = s["u"].view(), al = s["alpha"].view();
+  for (int j = 0; j < nz; ++j)
+    for (int i = 0; i <= nr; ++i) Ur(i, j) = (i >= 1 && i <= 2 && j >= 6 && j < 10) ? U0 : 0.0;
+  for (int j = 0; j < nz; ++j)
+    for (int i = 0; i < nr; ++i) {
+      u(i, j) = 0.5 * (Ur(i, j) + Ur(i + 1, j));
+      al(i, j) = i < 1 ? 1.0 : 0.0;   // liquid in the axis cells only: the jet empties them
+    }
+  const StableDt lim = ns.stable_dt(0.9);
+  CHECK(std::string(lim.limit) == "VOF sweep fraction 0.4");
+  const double swept = U0 * lim.dt * g.face_area(0, 1, 0, 0) / g.cell_volume(0, 0, 0);
+  double umax = 0;
+  for (int j = 0; j < nz; ++j)
+    for (int i = 0; i < nr; ++i) umax = std::max(umax, std::fabs(u(i, j)));
+  const double dt_cell = 0.4 * h / umax;   // the old bound, from the cell velocities
+  MESSAGE("dt = " << lim.dt << " s, swept fraction of the first radial cell " << swept << "; |u|/h would allow dt = " << dt_cell << " s");
+  CHECK(swept <= 0.4 * (1 + 1e-12));
+  CHECK(swept >= 0.4 * (1 - 1e-12));   // and it is that face that binds
+  VofAdvection vof(s, "alpha", bc, {});
+  s.add("alpha_out", "1");
+  auto range = [&](double dt) {
+    vof.advance("alpha", "alpha_out", s["U_adv_x"].view(), s["U_adv_y"].view(), ConstView{}, dt);
+    double amin = 1, amax = 0;
+    for (int j = 0; j < nz; ++j)
+      for (int i = 0; i < nr; ++i) {
+        amin = std::min(amin, s["alpha_out"].view()(i, j));
+        amax = std::max(amax, s["alpha_out"].view()(i, j));
+      }
+    return std::pair<double, double>{amin, amax};
+  };
+  const auto ok = range(lim.dt);
+  CHECK(ok.first >= -1e-12);
+  CHECK(ok.second <= 1 + 1e-12);
+  // (This one sweep stays in [0, 1] even at the old dt, swept fraction 0.8: THINC with the
+  // Weymouth-Yue term is bounded there in practice, guaranteed only at <= 1/2; what the test can
+  // catch is the bound itself, above.)
+  CHECK(lim.dt < 0.75 * dt_cell);
+}
