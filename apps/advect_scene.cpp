@@ -121,6 +121,7 @@ class AdvectModel final : public Model {
   std::string name() const override { return "advect"; }
   FieldStore& fields() override { return store_; }
   std::vector<std::string> output_fields() const override { return {"c"}; }
+  std::vector<std::string> perturbable_fields() const override { return {"c"}; }
   std::vector<std::string> state_fields() const override { return {"c"}; }
 
   void initialise() override {

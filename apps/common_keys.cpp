@@ -45,6 +45,16 @@ Schema common_schema(const std::vector<std::string>& models) {
   s.real("output.log_interval", 5.0, "s", "wall-clock time between progress lines when not on a terminal")
       .positive();
 
+  s.choice("perturb.kind", "none", {"none", "noise", "mode"},
+           "an initial perturbation added to perturb.fields before the start-up (the NS models project afterwards): "
+           "noise, uniform in [-A, A] per cell from perturb.seed, or mode, A cos(2 pi sum_d k_d (x_d - lo_d) / L_d + phase)");
+  s.string_array("perturb.fields", "[]", {}, "the fields perturbed (the scene's state fields: ns u, v, w; advect c)");
+  s.real("perturb.amplitude", 0.0, "field unit", "A: the noise bound or the mode's amplitude (m/s for velocities)")
+      .non_negative();
+  s.integer("perturb.seed", 1, "1", "noise seed: the same seed gives the same field for any thread count").range(0, 9e18);
+  s.int_array("perturb.wavenumber", "[1, 0]", "1", "mode: whole waves k_d across the domain in each direction").length(2, 3);
+  s.real("perturb.phase", 0.0, "rad", "mode: phase at the domain's lower corner");
+
   s.real("run.blowup_growth", 1e4, "1",
          "a field whose magnitude exceeds this multiple of its reference scale is a blow-up")
       .range(1, 1e300, true);
@@ -148,6 +158,36 @@ OutputControl read_output(Scene& scene, const std::vector<std::string>& availabl
       scene.error("output.fields", "'" + f + "' is not a field of this scene (it has: " + list + ")");
     }
   return o;
+}
+
+Perturbation read_perturbation(Scene& scene, const Grid& grid, const std::vector<std::string>& perturbable) {
+  Perturbation p;
+  const std::string kind = scene.get_string("perturb.kind");
+  p.kind = kind == "noise" ? Perturbation::Kind::noise : kind == "mode" ? Perturbation::Kind::mode : Perturbation::Kind::none;
+  p.fields = scene.get_string_array("perturb.fields");
+  p.amplitude = scene.get_real("perturb.amplitude");
+  p.seed = std::uint64_t(scene.get_int("perturb.seed"));
+  const auto k = scene.get_int_array("perturb.wavenumber");
+  for (std::size_t d = 0; d < k.size() && d < 3; ++d) p.wavenumber[d] = int(k[d]);
+  p.phase = scene.get_real("perturb.phase");
+  if (p.kind == Perturbation::Kind::none) {
+    if (!p.fields.empty()) scene.error("perturb.fields", "perturb.kind is 'none': set it to 'noise' or 'mode', or leave the fields out");
+    return p;
+  }
+  if (p.fields.empty()) scene.error("perturb.fields", "perturb.kind = '" + kind + "' needs the fields to perturb");
+  std::string list;
+  for (const auto& a : perturbable) list += (list.empty() ? "" : ", ") + a;
+  for (const auto& f : p.fields)
+    if (std::find(perturbable.begin(), perturbable.end(), f) == perturbable.end())
+      scene.error("perturb.fields", "'" + f + "' cannot be perturbed in this scene (it can: " + (list.empty() ? "nothing" : list) + ")");
+  if (!(p.amplitude > 0)) scene.error("perturb.amplitude", "a perturbation needs an amplitude > 0");
+  if (p.kind == Perturbation::Kind::mode) {
+    if (k.size() != std::size_t(grid.dim)) scene.error("perturb.wavenumber", "one entry per direction of the grid");
+    bool any = false;
+    for (int d = 0; d < grid.dim; ++d) any = any || p.wavenumber[std::size_t(d)] != 0;
+    if (!any) scene.error("perturb.wavenumber", "a mode needs a wavenumber other than 0 in some direction");
+  }
+  return p;
 }
 
 RunControl read_run(const Scene& scene) {

@@ -7,6 +7,7 @@
 
 #include "core/boundary.hpp"
 #include "core/grid.hpp"
+#include "core/perturbation.hpp"
 #include "core/scene.hpp"
 
 namespace slurry {
@@ -33,6 +34,9 @@ struct OutputControl {
   double log_interval;          // [s] wall time between log lines off a terminal
 };
 OutputControl read_output(Scene& scene, const std::vector<std::string>& available);
+
+// Reads perturb.*: only fields in `perturbable` (the model's state fields a user may perturb).
+Perturbation read_perturbation(Scene& scene, const Grid& grid, const std::vector<std::string>& perturbable);
 
 struct RunControl {
   double blowup_growth;  // [1]

@@ -146,6 +146,9 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     say("restarted from " + opt.restart + " at step " + std::to_string(step) + ", t = " + num(t) + " s");
   } else {
     model.initialise();
+    for (std::size_t f = 0; f < loaded.perturb.fields.size(); ++f)
+      apply_perturbation(store[loaded.perturb.fields[f]].view(), grid, loaded.perturb, int(f));
+    model.prepare();
   }
 
   {

@@ -28,6 +28,11 @@ class Model {
   // The state that a checkpoint must hold to restart bit for bit.
   virtual std::vector<std::string> state_fields() const = 0;
   virtual void initialise() = 0;
+  // State fields a scene may perturb (perturb.fields) between initialise() and prepare().
+  virtual std::vector<std::string> perturbable_fields() const { return {}; }
+  // Called once after initialise() and the scene's perturbations, before the first step (not on
+  // a restart): makes the initial state consistent (the incompressible models project here).
+  virtual void prepare() {}
   // Called instead of initialise() when a run resumes from a checkpoint written after `step`
   // steps (the state fields are loaded): for counters the state itself does not carry.
   virtual void restarted(long long /*step*/) {}

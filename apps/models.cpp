@@ -46,6 +46,7 @@ LoadedScene load_scene(const SceneSource& src) {
   out.time = read_time(out.scene);
   out.output = read_output(out.scene, out.model->output_fields());
   out.run = read_run(out.scene);
+  out.perturb = read_perturbation(out.scene, out.model->fields().grid(), out.model->perturbable_fields());
   out.scene.throw_if_errors();
   return out;
 }

@@ -30,6 +30,7 @@ struct LoadedScene {
   TimeControl time{};
   OutputControl output{};
   RunControl run{};
+  Perturbation perturb{};
 };
 
 // Validates the scene (all problems at once) and builds its model; throws SceneError.

@@ -174,8 +174,14 @@ class NsModel final : public Model {
         front_.push_back({0.0, front_position()});
       }
     }
-    ns_->project_initial();
   }
+
+  std::vector<std::string> perturbable_fields() const override {
+    std::vector<std::string> f = {"u", "v"};
+    if (ns_->components() == 3) f.push_back("w");
+    return f;
+  }
+  void prepare() override { ns_->project_initial(); }
 
   void restarted(long long step) override {
     steps_ = long(step);

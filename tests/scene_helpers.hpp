@@ -48,6 +48,7 @@ inline Ran run_text(const std::string& text, const std::vector<std::string>& set
   {
     LoadedScene probe = load_scene(parse_scene_text(text, "test.toml", sets));
     probe.model->initialise();
+    probe.model->prepare();
     for (const auto& x : probe.model->results(0.0)) r.initial[x.name] = x.value;
   }
   LoadedScene l = load_scene(parse_scene_text(text, "test.toml", sets));
