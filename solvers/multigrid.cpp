@@ -294,24 +294,18 @@ void Multigrid::solve_coarsest() {
   const ConstView r = C.c("rhs");
   const View u = C.v("u");
   Direct& D = *direct_;
-  bool pinned = false;
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         const int id = D.index[std::size_t(i + g.n[0] * (j + std::size_t(g.n[1]) * k))];
-        if (id < 0) continue;
-        D.rhs[id] = (singular_ && !pinned) ? 0.0 : r(i, j, k);
-        pinned = true;
+        if (id >= 0) D.rhs[std::size_t(id)] = id == D.pinned ? 0.0 : r(i, j, k);
       }
-  if (D.use_lu)
-    D.sol = D.lu.solve(D.rhs);
-  else
-    D.sol = D.ldlt.solve(D.rhs);
+  D.ldlt.solve(D.rhs.data());
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         const int id = D.index[std::size_t(i + g.n[0] * (j + std::size_t(g.n[1]) * k))];
-        u(i, j, k) = id < 0 ? 0.0 : D.sol[id];
+        u(i, j, k) = id < 0 ? 0.0 : D.rhs[std::size_t(id)];
       }
 }
 
@@ -415,7 +409,6 @@ void Multigrid::fine_rhs(ConstView f) {
 SolveStats Multigrid::solve(View uout, ConstView f) {
   if (!has_coefficients_) throw std::logic_error("multigrid: set_coefficients before solve");
   SolveStats st;
-  st.history.reserve(std::size_t(std::max(0, opt_.max_iterations)) + 1);
   Level& L = *levels_[0];
   const Grid g = L.grid;
   const ConstView m = L.c("mask");
@@ -491,7 +484,6 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       if (singular_) fix_constant(0, "u");
       residual(0);
       st.relres = norm(0, "res") / bnorm;
-      st.history.push_back(st.relres);
       ++st.iterations;
       if (diverged(st.relres)) break;
     }
@@ -517,6 +509,10 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       cycle(0, opt_.cycle);
       const ConstView u1 = L.c("u");
       parallel_for("pcg_prec_out", interior(g), [=](int i, int j, int k) { pz(i, j, k) = u1(i, j, k); });
+      // Singular problems: z's constant part (the pinned coarse unknown puts an arbitrary one
+      // there) is invisible to A but not to round-off: it made p.Ap come out -0 at a 1000:1
+      // density jump. Removing it changes nothing in exact arithmetic (r has zero mean).
+      if (singular_) fix_constant(0, "pz");
     };
     auto project = [&](const char* field) {
       if (singular_) remove_integrated_mean(0, field);
@@ -546,8 +542,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
         });
         project("pr");
         st.relres = norm(0, "pr") / bnorm;
-        st.history.push_back(st.relres);
-        ++st.iterations;
+          ++st.iterations;
         if (st.relres <= opt_.tol || diverged(st.relres)) break;
         precondition();
         const double rz_new = dot(0, "pr", "pz");

@@ -2,8 +2,9 @@
 // Cell-centred geometric multigrid for  a(x) u - div(b(x) grad u) = f  (a >= 0, b > 0 on faces),
 // on the core grids (2-D, 3-D, axisymmetric r-z), with periodic, Dirichlet or Neumann data on each
 // face, masked (solid) cells, and any grid size: levels halve every direction while all sides are
-// even and at least 4 cells; the coarsest level is solved directly (Eigen's sparse LDLT, or LU
-// with one value pinned when the operator is singular).
+// even and at least 4 cells; the coarsest level is solved directly (solvers/sparse_ldlt.hpp, with
+// one value pinned when the operator is singular), refactorised without allocating when only the
+// coefficients change.
 //
 // The discrete operator is the finite-volume one of kernels/poisson_kernels.hpp. Coarse levels
 // are rediscretised: a V sums over children; b on a coarse face is by default the area-weighted
@@ -73,7 +74,6 @@ struct SolveStats {
   int iterations = 0;                  // cycles (MG) or CG iterations (MG-PCG)
   double relres_initial = 0.0;
   double relres = 0.0;                 // ||f - A u|| / ||f|| (volume-weighted L2)
-  std::vector<double> history;         // relres after each iteration
   double incompatibility = 0.0;        // singular only: |projected part of f| / ||f||
   std::string message;                 // why it stopped
 };
@@ -120,6 +120,7 @@ class Multigrid {
   void build_levels();
   void ensure_workspace();
   void coarsen_coefficients(int l);
+  void factorise_coarsest();
   void finish_level(int l);
   void cycle(int l, Cycle type);
   void smooth(int l, int sweeps, bool reverse);

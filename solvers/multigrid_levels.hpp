@@ -2,8 +2,7 @@
 // Internal to the multigrid solver (solvers/multigrid*.cpp): the per-level storage, the coarsest
 // level's direct solver, and two index helpers.
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseLU>
+#include "solvers/sparse_ldlt.hpp"
 
 #include <array>
 #include <vector>
@@ -38,11 +37,12 @@ struct Multigrid::Level {
 };
 
 struct Multigrid::Direct {
-  std::vector<int> index;  // cell -> unknown
-  Eigen::VectorXd rhs, sol;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  bool use_lu = false;
+  std::vector<int> index;            // coarsest cell -> unknown (-1: masked)
+  std::vector<unsigned char> mask;   // the coarsest mask the pattern was analysed for
+  std::vector<int> dest;             // the value slot of each emitted entry, in emission order
+  std::vector<double> values, rhs;
+  int pinned = -1;                   // singular problems: the unknown held at 0
+  SparseLdlt ldlt;
 };
 
 }  // namespace slurry

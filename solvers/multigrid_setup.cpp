@@ -76,69 +76,111 @@ void Multigrid::set_coefficients(ConstView a, ConstView bx, ConstView by, ConstV
   }
   coarsen_boundary_data();
 
-  // Coarsest level: assemble and factorise once.
-  direct_ = std::make_unique<Direct>();
+  factorise_coarsest();
+  has_coefficients_ = true;
+}
+
+// The coarsest level's matrix, factorised directly (solvers/sparse_ldlt.hpp). Its pattern (the
+// unmasked cells and their neighbours, a singular problem's pinned first unknown) is analysed
+// when the mask changes; new coefficients only refill the values and refactorise, without
+// allocating. Entries are emitted in one fixed order, so the k-th emitted value always lands in
+// the same slot (neighbours are structural: emitted even where their coefficient is 0).
+void Multigrid::factorise_coarsest() {
   Level& C = *levels_.back();
   const Grid& cg = C.grid;
-  direct_->index.assign(cg.cells(), -1);
-  int unknowns = 0;
   const ConstView cm = C.c("mask");
+  if (!direct_) direct_ = std::make_unique<Direct>();
+  Direct& D = *direct_;
+  bool same_pattern = D.ldlt.analysed() && D.mask.size() == cg.cells() && (D.pinned >= 0) == singular_;
+  std::size_t c = 0;
   for (int k = 0; k < cg.n[2]; ++k)
     for (int j = 0; j < cg.n[1]; ++j)
-      for (int i = 0; i < cg.n[0]; ++i)
-        if (cm(i, j, k) > 0) direct_->index[std::size_t(i + cg.n[0] * (j + std::size_t(cg.n[1]) * k))] = unknowns++;
-  std::vector<Eigen::Triplet<double>> trip;
+      for (int i = 0; i < cg.n[0]; ++i, ++c)
+        if (same_pattern && D.mask[c] != (cm(i, j, k) > 0)) same_pattern = false;
+
   const poisson::Coefficients K{C.c("Va"), C.c("cx"), C.c("cy"), cg.dim == 3 ? C.c("cz") : ConstView{}, cg.dim};
   const ConstView diag = C.c("diag");
+  const bool px = bc_.face[0] == PoissonBcType::periodic, py = bc_.face[2] == PoissonBcType::periodic,
+             pz = bc_.face[4] == PoissonBcType::periodic;
   auto id = [&](int i, int j, int k) {
     for (int d = 0; d < cg.dim; ++d) {
-      int* c = d == 0 ? &i : d == 1 ? &j : &k;
-      if (*c < 0) *c += cg.n[d];
-      if (*c >= cg.n[d]) *c -= cg.n[d];
+      int* q = d == 0 ? &i : d == 1 ? &j : &k;
+      if (*q < 0) *q += cg.n[d];
+      if (*q >= cg.n[d]) *q -= cg.n[d];
     }
-    return direct_->index[std::size_t(i + cg.n[0] * (j + std::size_t(cg.n[1]) * k))];
+    return D.index[std::size_t(i + cg.n[0] * (j + std::size_t(cg.n[1]) * k))];
   };
-  int pinned = -1;
-  for (int k = 0; k < cg.n[2]; ++k)
-    for (int j = 0; j < cg.n[1]; ++j)
-      for (int i = 0; i < cg.n[0]; ++i) {
-        const int row = id(i, j, k);
-        if (row < 0) continue;
-        if (singular_ && pinned < 0) {
-          pinned = row;
-          trip.emplace_back(row, row, 1.0);
-          continue;
+  // Visits every entry (column = the cell's unknown, row = its own or a neighbour's) in one order.
+  auto emit_all = [&](auto&& emit) {
+    bool first = true;
+    for (int k = 0; k < cg.n[2]; ++k)
+      for (int j = 0; j < cg.n[1]; ++j)
+        for (int i = 0; i < cg.n[0]; ++i) {
+          const int col = id(i, j, k);
+          if (col < 0) continue;
+          if (singular_ && first) {  // pinned to 0: identity row and column
+            first = false;
+            emit(col, col, 1.0);
+            continue;
+          }
+          emit(col, col, diag(i, j, k));
+          auto off = [&](double cf, int ii, int jj, int kk, bool inside) {
+            if (!inside) return;
+            const int row = id(ii, jj, kk);
+            if (row >= 0 && row != D.pinned) emit(col, row, -cf);
+          };
+          off(K.cx(i, j, k), i - 1, j, k, i > 0 || px);
+          off(K.cx(i + 1, j, k), i + 1, j, k, i + 1 < cg.n[0] || px);
+          off(K.cy(i, j, k), i, j - 1, k, j > 0 || py);
+          off(K.cy(i, j + 1, k), i, j + 1, k, j + 1 < cg.n[1] || py);
+          if (cg.dim == 3) {
+            off(K.cz(i, j, k), i, j, k - 1, k > 0 || pz);
+            off(K.cz(i, j, k + 1), i, j, k + 1, k + 1 < cg.n[2] || pz);
+          }
         }
-        trip.emplace_back(row, row, diag(i, j, k));
-        auto off = [&](double c, int ii, int jj, int kk, bool inside) {
-          if (c == 0.0 || !inside) return;
-          const int col = id(ii, jj, kk);
-          if (col >= 0 && col != pinned) trip.emplace_back(row, col, -c);
-        };
-        const bool px = bc_.face[0] == PoissonBcType::periodic, py = bc_.face[2] == PoissonBcType::periodic,
-                   pz = bc_.face[4] == PoissonBcType::periodic;
-        off(K.cx(i, j, k), i - 1, j, k, i > 0 || px);
-        off(K.cx(i + 1, j, k), i + 1, j, k, i + 1 < cg.n[0] || px);
-        off(K.cy(i, j, k), i, j - 1, k, j > 0 || py);
-        off(K.cy(i, j + 1, k), i, j + 1, k, j + 1 < cg.n[1] || py);
-        if (cg.dim == 3) {
-          off(K.cz(i, j, k), i, j, k - 1, k > 0 || pz);
-          off(K.cz(i, j, k + 1), i, j, k + 1, k + 1 < cg.n[2] || pz);
-        }
-      }
-  Eigen::SparseMatrix<double> A(unknowns, unknowns);
-  A.setFromTriplets(trip.begin(), trip.end());
-  direct_->rhs.resize(unknowns);
-  direct_->sol.resize(unknowns);
-  direct_->use_lu = singular_;  // the pinned row breaks symmetry
-  if (direct_->use_lu) {
-    direct_->lu.compute(A);
-    if (direct_->lu.info() != Eigen::Success) throw std::runtime_error("multigrid: coarsest-level LU failed");
-  } else {
-    direct_->ldlt.compute(A);
-    if (direct_->ldlt.info() != Eigen::Success) throw std::runtime_error("multigrid: coarsest-level LDLT failed");
+  };
+
+  if (!same_pattern) {
+    D.index.assign(cg.cells(), -1);
+    D.mask.assign(cg.cells(), 0);
+    int unknowns = 0;
+    c = 0;
+    for (int k = 0; k < cg.n[2]; ++k)
+      for (int j = 0; j < cg.n[1]; ++j)
+        for (int i = 0; i < cg.n[0]; ++i, ++c)
+          if (cm(i, j, k) > 0) {
+            D.mask[c] = 1;
+            D.index[c] = unknowns++;
+          }
+    D.pinned = singular_ && unknowns > 0 ? 0 : -1;  // the first unknown in cell order
+    // Column lists with duplicates merged (periodic directions of two cells meet twice).
+    std::vector<std::vector<int>> rows(std::size_t(unknowns) + 0);
+    std::vector<std::pair<int, int>> entries;
+    emit_all([&](int col, int row, double) { entries.push_back({col, row}); });
+    for (const auto& [col, row] : entries) {
+      auto& r = rows[std::size_t(col)];
+      if (std::find(r.begin(), r.end(), row) == r.end()) r.push_back(row);
+    }
+    std::vector<int> start(std::size_t(unknowns) + 1, 0), index;
+    for (int col = 0; col < unknowns; ++col) {
+      start[std::size_t(col) + 1] = start[std::size_t(col)] + int(rows[std::size_t(col)].size());
+      index.insert(index.end(), rows[std::size_t(col)].begin(), rows[std::size_t(col)].end());
+    }
+    D.dest.clear();
+    for (const auto& [col, row] : entries) {
+      const auto& r = rows[std::size_t(col)];
+      D.dest.push_back(start[std::size_t(col)] + int(std::find(r.begin(), r.end(), row) - r.begin()));
+    }
+    D.values.assign(index.size(), 0.0);
+    D.rhs.assign(std::size_t(unknowns), 0.0);
+    D.ldlt.analyse(unknowns, start, index);
   }
-  has_coefficients_ = true;
+  std::fill(D.values.begin(), D.values.end(), 0.0);
+  std::size_t e = 0;
+  double* values = D.values.data();
+  const int* dest = D.dest.data();
+  emit_all([&](int, int, double v) { values[dest[e++]] += v; });
+  if (!D.ldlt.factorise(values)) throw std::runtime_error("multigrid: the coarsest level's matrix is not positive definite");
 }
 
 void Multigrid::coarsen_coefficients(int l) {

@@ -98,7 +98,7 @@ void NsStepper::bcg_advection(double dt) {
   }
   // The source of the phase's projection holds for these face velocities too (S at t^{n+1/2}).
   proj_.project(s_[face_field("U_pre_", 0)].view(), s_[face_field("U_pre_", 1)].view(),
-                g.dim == 3 ? s_[face_field("U_pre_", 2)].view() : View{}, s_[field("phi_adv") + "__next"].view(),
+                g.dim == 3 ? s_[face_field("U_pre_", 2)].view() : View{}, s_[cell_field("phi_adv__next")].view(),
                 source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
 
   // Every component upwinded by the projected face velocities, in flux form.
@@ -127,11 +127,11 @@ SolveStats NsStepper::step_bcg(double dt) {
   const Grid g = s_.grid();
   // 1. The forcing at t^n: everything but advection (the explicit viscous term when explicit;
   //    with Crank-Nicolson its explicit half is added below).
-  copy_field(field("phi_adv"), field("phi_adv") + "__next");
+  copy_field(cell_field("phi_adv"), cell_field("phi_adv__next"));
   explicit_part(vel_, e1_, "U_adv_", false);
   implicit_operator_at_old(vel_);
   if (!lold_.empty()) {
-    const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{};
+    const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{};
     const bool variable = variable_;
     const double rho0 = opt_.rho, w = 1.0 / (1.0 - theta_);
     for (int c = 0; c < nc_; ++c) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -27,7 +28,19 @@ FieldRole NsStepper::role(int c) const {
   return c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z;
 }
 
-ConstView NsStepper::fluid() const { return has_solid_ ? s_[field("fluid")].cview() : ConstView{}; }
+const std::string& NsStepper::cell_field(const char* base) const {
+  auto it = names_.find(base);
+  if (it == names_.end()) it = names_.emplace(base, opt_.prefix + base).first;
+  return it->second;
+}
+
+const std::string& NsStepper::face_field(const char* base, int d) const {
+  char key[32];
+  std::snprintf(key, sizeof key, "%s%c", base, "xyz"[d]);
+  return cell_field(key);
+}
+
+ConstView NsStepper::fluid() const { return has_solid_ ? s_[cell_field("fluid")].cview() : ConstView{}; }
 
 NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options)
     : s_(store), bc_(bc), opt_(options), proj_(store.grid(), bc, options.pressure) {
@@ -57,9 +70,6 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
       s_.add(lold_.back(), "Pa/m");
     }
   }
-  in_plane_star_.assign(star_.begin(), star_.begin() + g.dim);
-  in_plane_next_.assign(next_.begin(), next_.begin() + g.dim);
-  in_plane_e1_.assign(e1_.begin(), e1_.begin() + g.dim);
   // The time level and its candidates, in the same order (state(), candidates()).
   state_ = vel_;
   if (variable_) {
@@ -134,8 +144,8 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double 
   if (!s_.has(field("fluid"))) s_.add(field("fluid"), "1");
   has_solid_ = true;
   omega_ = omega;
-  const View m = s_[field("fluid")].view();
-  for (double& v : s_[field("fluid")].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
+  const View m = s_[cell_field("fluid")].view();
+  for (double& v : s_[cell_field("fluid")].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
   const unsigned char* sc = solid_cells.data();
   parallel_for("ns_solid", cell_box(g.n), [=](int i, int j, int k) {
     m(i, j, k) = sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : 1.0;
@@ -212,7 +222,7 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   if (!variable_) return;
   const Grid g = s_.grid();
   const ConstView a = s_[alpha_a].view(), b = s_[alpha_b].view();
-  const View rho = s_[field("rho")].view(), mu = s_[field("mu")].view();
+  const View rho = s_[cell_field("rho")].view(), mu = s_[cell_field("mu")].view();
   const double rs = opt_.rho, ra = opt_.rho_air, ms = opt_.mu, ma = opt_.mu_air;
   parallel_for("ns_mixture", cell_box(g.n), [=](int i, int j, int k) {
     const double al = std::clamp(0.5 * (a(i, j, k) + b(i, j, k)), 0.0, 1.0);
@@ -275,7 +285,8 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
   }
 }
 
-// Approximate projection of the in-plane components of `cell` (an increment or a velocity) with
+// Approximate projection of the in-plane components of `cell` (the first dim entries: an
+// increment or a velocity) with
 // the potential `potential` (initial guess in, result out). With `gradient` (a face-field base
 // name: gp_ or gp_next_) the cell correction c is taken from gp_ into it: gradient = gp - c.
 SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
@@ -314,11 +325,11 @@ SolveStats NsStepper::project_initial() {
   const Grid g = s_.grid();
   if (!beta_external_.empty()) set_projection_faces();
   if (variable_) {
-    properties(field("alpha"), field("alpha"));
-    fill_ghosts(s_[field("alpha")].view(), g, bc_, FieldRole::scalar);
+    properties(cell_field("alpha"), cell_field("alpha"));
+    fill_ghosts(s_[cell_field("alpha")].view(), g, bc_, FieldRole::scalar);
   }
   impose_solid(vel_);
-  const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, field("phi"), 1.0);
+  const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, cell_field("phi"), 1.0);
   impose_solid(vel_);
   // The initial pressure: the gradient part of the initial tendency (gravity, advection), so
   // that the first step's predictor already carries it. Without it an implicit viscous solve
@@ -326,11 +337,11 @@ SolveStats NsStepper::project_initial() {
   // (measured: 1e-6 m/s in the still pool, decaying only viscously).
   face_velocities(vel_, "U_adv_", false);
   proj_.project(s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
-                g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[field("phi_adv")].view(),
+                g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[cell_field("phi_adv")].view(),
                 source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
   explicit_part(vel_, e1_, "U_adv_");
-  approximate_projection(in_plane_e1_, vel_, 0.0, "gp_", field("phi"), 0.0);
-  copy_field(field("phi"), field("p"));  // W = E: phi is the pressure itself
+  approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0);
+  copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
   return st;
 }
 
@@ -381,7 +392,7 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
                      g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
   ConstView uc[3] = {};
   for (int c = 0; c < std::min(nc_, 3); ++c) uc[c] = s_[in[std::size_t(c)]].view();
-  const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{}, muc = variable_ ? s_[field("mu")].cview() : ConstView{};
+  const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{}, muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
   const bool variable = variable_, explicit_visc = theta_ == 0.0, masks = has_solid_;
   const double rho0 = opt_.rho, mu0 = opt_.mu;
@@ -441,7 +452,7 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
   const Grid g = s_.grid();
   viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
                      g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
-  const ConstView muc = variable_ ? s_[field("mu")].cview() : ConstView{};
+  const ConstView muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
   const bool variable = variable_;
   const double mu0 = opt_.mu, w = 1.0 - theta_;
@@ -460,7 +471,7 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
 
 void NsStepper::predict(const std::vector<std::string>& out, bool corrector, double dt) {
   const Grid g = s_.grid();
-  const ConstView rho = variable_ ? s_[field("rho")].cview() : ConstView{};
+  const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{};
   const bool variable = variable_;
   const double rho0 = opt_.rho;
   const ConstView m = fluid();
@@ -481,7 +492,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
         b(i, j, k) = in(src[0], src[1], src[2]);
       });
     }
-    const ConstView muc = variable_ ? s_[field("mu")].cview() : ConstView{};
+    const ConstView muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
     const double mu0 = opt_.mu, th = theta_;
     for (int c = 0; c < nc_; ++c) {
       const View a = im.work["a"].view();
@@ -563,16 +574,16 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
       o(i, j, k) = (masks && m(i, j, k) < 0.5) ? 0.0 : o(i, j, k) / dt;
     });
   }
-  const std::vector<std::string> in_plane(out.begin(), out.begin() + g.dim);
-  const SolveStats st = approximate_projection(in_plane, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
-                                               field("phi") + "__next", 1.0 / dt);
+  // (Only the in-plane components of `out` are projected: the swirl has no pressure.)
+  const SolveStats st = approximate_projection(out, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
+                                               cell_field("phi__next"), 1.0 / dt);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
     parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) { o(i, j, k) *= dt; });
   }
   if (last) {
-    const ConstView p = s_[field("p")].view(), phi = s_[field("phi") + "__next"].view();
-    const View pn = s_[field("p") + "__next"].view();
+    const ConstView p = s_[cell_field("p")].view(), phi = s_[cell_field("phi__next")].view();
+    const View pn = s_[cell_field("p__next")].view();
     parallel_for("ns_pressure", cell_box(g.n), [=](int i, int j, int k) { pn(i, j, k) = p(i, j, k) + phi(i, j, k); });
   }
   impose_solid(out);
@@ -583,15 +594,15 @@ SolveStats NsStepper::step(double dt) {
   const Grid g = s_.grid();
   if (!beta_external_.empty()) set_projection_faces();
   // The projections iterate on the candidate potentials, starting from the current ones.
-  copy_field(field("phi"), field("phi") + "__next");
+  copy_field(cell_field("phi"), cell_field("phi__next"));
   // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the
   // last step's final projection (or by project_initial); each stage's projection leaves those
   // of its result, so a step costs two Poisson solves, not four.
   if (variable_) {
-    const std::string a = field("alpha");
-    vof_->advance(a, a + "__next", s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
+    const std::string& a = cell_field("alpha");
+    vof_->advance(a, cell_field("alpha__next"), s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
                   g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, dt);
-    properties(a, a + "__next");
+    properties(a, cell_field("alpha__next"));
   }
   const SolveStats st = opt_.bcg ? step_bcg(dt) : step_heun(dt);
   double rate = 0.0;

@@ -44,6 +44,7 @@
 // later scenes and are refused here.
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -160,10 +161,10 @@ class NsStepper {
 
  private:
   struct Implicit;
-  // prefix + base + x, y or z: a face field of this phase.
-  std::string face_field(const char* base, int d) const {
-    return opt_.prefix + base + (d == 0 ? "x" : d == 1 ? "y" : "z");
-  }
+  // prefix + base + x, y or z: a face field of this phase; prefix + base: a cell field. Cached,
+  // so that a step builds no strings (a long prefix would allocate each time).
+  const std::string& face_field(const char* base, int d) const;
+  const std::string& cell_field(const char* base) const;
   void properties(const std::string& alpha_a, const std::string& alpha_b);
   void set_projection_faces();
   void face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
@@ -188,7 +189,7 @@ class NsStepper {
   double theta_ = 0.0;
   bool variable_ = false, has_solid_ = false;
   double omega_ = 0.0;
-  std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_, in_plane_star_, in_plane_next_, in_plane_e1_;
+  std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;
   std::vector<std::string> force_, beta_external_;
   std::string source_;
   FaceProjection proj_;
@@ -197,6 +198,7 @@ class NsStepper {
   double change_rate_ = 0.0;
   SolveStats visc_stats_;
   double last_setup_dt_ = -1.0;
+  mutable std::map<std::string, std::string> names_;
 };
 
 }  // namespace slurry

@@ -431,13 +431,11 @@ TEST_CASE("mg.solve_allocates_nothing") {
     o.fmg = true;
     Multigrid mg(g, all(PoissonBcType::dirichlet), o);
     mg.set_coefficients(s["a"].view(), s["b"].view(), s["b"].view(), ConstView{});
-    SolveStats st;
-    st.history.reserve(256);
     const long before = g_allocations.load();
     mg.solve(s["u"].view(), s["f"].view());
     const long during = g_allocations.load() - before;
     MESSAGE("allocations in one solve (pcg=" << pcg << "): " << during);
-    CHECK(during <= 2);  // the returned stats' history buffer (and its growth)
+    CHECK(during == 0);
   }
 }
 
