@@ -1,6 +1,7 @@
 #include "apps/driver.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -112,11 +113,22 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   auto write_checkpoint = [&](const std::string& file) {
     write_snapshot((out / file).string(), store, state, meta("checkpoint"));
   };
+  // A vector is written when all its components are output fields.
+  std::vector<SnapshotVector> vectors;
+  for (const auto& vec : model.output_vectors()) {
+    bool all = true;
+    for (const auto& c : vec.components)
+      all = all && (c.empty() || std::find(oc.fields.begin(), oc.fields.end(), c) != oc.fields.end());
+    if (all) vectors.push_back(vec);
+  }
+  std::vector<XdmfArray> arrays;
+  for (const auto& f : oc.fields) arrays.push_back({f, store[f].unit(), false});
+  for (const auto& vec : vectors) arrays.push_back({vec.name, store[vec.components[0]].unit(), true});
   auto write_output = [&]() {
     const std::string file = snapshot_name(next_out);
     ++next_out;  // the file records the index of the next snapshot
-    write_snapshot((out / file).string(), store, oc.fields, meta("snapshot"));
-    entries.push_back({file, t, oc.fields});
+    write_snapshot((out / file).string(), store, oc.fields, meta("snapshot"), vectors);
+    entries.push_back({file, t, arrays});
     write_xdmf((out / "slurry.xmf").string(), grid, entries);
   };
 
@@ -138,7 +150,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
       if (!fs::exists(f)) continue;
       try {
         const Snapshot old = read_snapshot(f.string());
-        entries.push_back({snapshot_name(k), old.meta.time, oc.fields});
+        entries.push_back({snapshot_name(k), old.meta.time, arrays});
       } catch (const std::exception&) {
         // An unreadable old snapshot is left out of the index; the run itself is unaffected.
       }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/field.hpp"
+#include "core/snapshot.hpp"
 
 namespace slurry {
 
@@ -25,6 +26,8 @@ class Model {
   virtual FieldStore& fields() = 0;
   // Fields a snapshot may hold (output.fields chooses among them).
   virtual std::vector<std::string> output_fields() const = 0;
+  // Vectors a snapshot writes beside their components (for ParaView), from output fields.
+  virtual std::vector<SnapshotVector> output_vectors() const { return {}; }
   // The state that a checkpoint must hold to restart bit for bit.
   virtual std::vector<std::string> state_fields() const = 0;
   virtual void initialise() = 0;

@@ -143,6 +143,12 @@ class NsModel final : public Model {
     if (opt_.two_fluid) f.push_back("alpha");
     return f;
   }
+  // The velocity as ParaView draws it: (u, v, w) in 3-D; in 2-D (u, v, 0); axisymmetric the
+  // meridional (u_r, u_z, 0), in the r-z plane shown as x-y, so that streamlines stay in it. The
+  // swirl u_theta (w) stays a scalar: it points out of that plane.
+  std::vector<SnapshotVector> output_vectors() const override {
+    return {{"velocity", {"u", "v", grid_.dim == 3 ? "w" : ""}}};
+  }
   std::vector<std::string> state_fields() const override { return ns_->state(); }
 
   void initialise() override {

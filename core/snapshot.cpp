@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -102,7 +103,8 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<hsiz
 }  // namespace
 
 void write_snapshot(const std::string& path, const FieldStore& store,
-                    const std::vector<std::string>& names, const SnapshotMeta& meta) {
+                    const std::vector<std::string>& names, const SnapshotMeta& meta,
+                    const std::vector<SnapshotVector>& vectors) {
   silence_hdf5();
   const Grid& g = store.grid();
   const std::string tmp = temporary_name(path);
@@ -150,6 +152,29 @@ void write_snapshot(const std::string& path, const FieldStore& store,
       write_dataset(fields, name, dims, buf.data());
       H5Id d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
       attr_string(d, "unit", f.unit());
+    }
+    if (!vectors.empty()) {
+      H5Id group(H5Gcreate2(file, "vectors", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                 "create /vectors");
+      std::vector<hsize_t> vdims = dims;
+      vdims.push_back(3);
+      std::vector<double> vbuf(3 * g.cells());
+      for (const auto& vec : vectors) {
+        std::string components;
+        for (int c = 0; c < 3; ++c) {
+          const std::string& comp = vec.components[std::size_t(c)];
+          components += (c ? " " : "") + (comp.empty() ? std::string("0") : comp);
+          const ConstView v = comp.empty() ? ConstView{} : store[comp].view();
+          std::size_t idx = std::size_t(c);
+          for (int k = 0; k < g.n[2]; ++k)
+            for (int j = 0; j < g.n[1]; ++j)
+              for (int i = 0; i < g.n[0]; ++i, idx += 3) vbuf[idx] = comp.empty() ? 0.0 : v(i, j, k);
+        }
+        write_dataset(group, vec.name, vdims, vbuf.data());
+        H5Id d(H5Dopen2(group, vec.name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + vec.name);
+        attr_string(d, "unit", store[vec.components[0]].unit());
+        attr_string(d, "components", components);
+      }
     }
     check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush " + tmp);
   }
@@ -245,24 +270,29 @@ void load_field(const Snapshot& s, const std::string& name, Field& into) {
 }
 
 void write_xdmf(const std::string& path, const Grid& g, const std::vector<XdmfEntry>& entries) {
-  // CoRectMesh: uniform spacing, cell-centred attributes. XDMF lists dimensions slowest first
-  // (z y x) and counts nodes in the topology. An axisymmetric grid is shown as its (r, z) plane.
+  // Every grid is a 3DCoRectMesh, so that both of ParaView's readers (XDMFReader, Xdmf3ReaderS/T)
+  // place it as slurry's grid: XDMF lists dimensions, origin and spacing slowest first (z y x),
+  // and counts nodes in the topology. A 2DCoRectMesh with ORIGIN_DXDY is read as the (y, z)
+  // plane instead, with slurry's x collapsed, so it is not used.
+  //   3-D:          x, y, z as they are.
+  //   2-D:          the x-y plane; one cell layer in z, centred on z = 0, as thick as the smaller
+  //                 in-plane cell (a thickness for display only: the 2-D metric is per metre).
+  //   axisymmetric: the r-z half-plane with r along x and z along y, the same one-cell layer.
+  // Attributes are cell-centred. A 2-D HDF5 dataset has shape (ny, nx); its DataItem declares
+  // (1, ny, nx), the same values in the same order, which both readers take (declaring (ny, nx)
+  // on a 3-D topology makes XDMFReader misread the values).
+  // Vectors (/vectors/NAME, components last) become Vector attributes. Array names carry the
+  // unit ("u [m/s]"), and each step has a field-data value "time [s]".
   const bool three = g.dim == 3;
+  const double dz = three ? g.h[2] : std::min(g.h[0], g.h[1]);
+  const double z0 = three ? g.lo[2] : -0.5 * dz;
   std::ostringstream cells, nodes, origin, spacing;
-  cells.precision(17);
   origin.precision(17);
   spacing.precision(17);
-  if (three) {
-    cells << g.n[2] << " ";
-    nodes << g.n[2] + 1 << " ";
-    origin << g.lo[2] << " ";
-    spacing << g.h[2] << " ";
-  }
-  cells << g.n[1] << " " << g.n[0];
-  nodes << g.n[1] + 1 << " " << g.n[0] + 1;
-  origin << g.lo[1] << " " << g.lo[0];
-  spacing << g.h[1] << " " << g.h[0];
-  const int rank = three ? 3 : 2;
+  cells << g.n[2] << " " << g.n[1] << " " << g.n[0];
+  nodes << g.n[2] + 1 << " " << g.n[1] + 1 << " " << g.n[0] + 1;
+  origin << z0 << " " << g.lo[1] << " " << g.lo[0];
+  spacing << dz << " " << g.h[1] << " " << g.h[0];
 
   std::ostringstream o;
   o.precision(17);
@@ -270,19 +300,27 @@ void write_xdmf(const std::string& path, const Grid& g, const std::vector<XdmfEn
     << "<Xdmf Version=\"3.0\">\n <Domain>\n"
     << "  <Grid Name=\"slurry\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& e : entries) {
-    o << "   <Grid Name=\"t=" << e.time << "\" GridType=\"Uniform\">\n"
+    std::ostringstream name;  // six digits: the exact time is in <Time> and "time [s]"
+    name << "t = " << e.time << " s";
+    o << "   <Grid Name=\"" << name.str() << "\" GridType=\"Uniform\">\n"
       << "    <Time Value=\"" << e.time << "\"/>\n"
-      << "    <Topology TopologyType=\"" << rank << "DCoRectMesh\" Dimensions=\"" << nodes.str() << "\"/>\n"
-      << "    <Geometry GeometryType=\"" << (three ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY") << "\">\n"
-      << "     <DataItem Format=\"XML\" Dimensions=\"" << rank << "\">" << origin.str() << "</DataItem>\n"
-      << "     <DataItem Format=\"XML\" Dimensions=\"" << rank << "\">" << spacing.str() << "</DataItem>\n"
+      << "    <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << nodes.str() << "\"/>\n"
+      << "    <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+      << "     <DataItem Format=\"XML\" Dimensions=\"3\">" << origin.str() << "</DataItem>\n"
+      << "     <DataItem Format=\"XML\" Dimensions=\"3\">" << spacing.str() << "</DataItem>\n"
       << "    </Geometry>\n";
-    for (const auto& f : e.fields)
-      o << "    <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    for (const auto& a : e.arrays)
+      o << "    <Attribute Name=\"" << a.name << " [" << a.unit << "]\" AttributeType=\""
+        << (a.vector ? "Vector" : "Scalar") << "\" Center=\"Cell\">\n"
         << "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\""
-        << cells.str() << "\">" << e.h5_file << ":/fields/" << f << "</DataItem>\n"
+        << cells.str() << (a.vector ? " 3" : "") << "\">" << e.h5_file << (a.vector ? ":/vectors/" : ":/fields/")
+        << a.name << "</DataItem>\n"
         << "    </Attribute>\n";
-    o << "   </Grid>\n";
+    o << "    <Attribute Name=\"time [s]\" AttributeType=\"Scalar\" Center=\"Grid\">\n"
+      << "     <DataItem Format=\"XML\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"1\">" << e.time
+      << "</DataItem>\n"
+      << "    </Attribute>\n"
+      << "   </Grid>\n";
   }
   o << "  </Grid>\n </Domain>\n</Xdmf>\n";
   write_text_atomic(path, o.str());

@@ -7,8 +7,11 @@
 //                         slurry_version, and any model counters (real_* / int_*)
 //   /grid/x, /grid/y[, /grid/z]   cell-centre coordinates [m]
 //   /fields/NAME          interior values, shape (ny, nx) or (nz, ny, nx), attribute "unit"
+//   /vectors/NAME         snapshots only: a vector built from fields, shape (ny, nx, 3) or
+//                         (nz, ny, nx, 3), attributes "unit" and "components" (e.g. "u v 0")
 // Fields are stored in double precision, so a checkpoint restarts bit for bit.
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -28,9 +31,17 @@ struct SnapshotMeta {
   std::map<std::string, long long> ints;
 };
 
-// Writes the named fields of `store` to `path` (temporary name, then rename).
+// A vector written beside its scalar components, so that ParaView gets one Vector attribute
+// (Glyph, Stream Tracer and Calculator take it directly). The unit is the first component's.
+struct SnapshotVector {
+  std::string name;
+  std::array<std::string, 3> components;  // field names; "" writes zeros
+};
+
+// Writes the named fields (and vectors) of `store` to `path` (temporary name, then rename).
 void write_snapshot(const std::string& path, const FieldStore& store,
-                    const std::vector<std::string>& names, const SnapshotMeta& meta);
+                    const std::vector<std::string>& names, const SnapshotMeta& meta,
+                    const std::vector<SnapshotVector>& vectors = {});
 
 struct SnapshotField {
   std::string unit;
@@ -49,13 +60,20 @@ Snapshot read_snapshot(const std::string& path);
 // Copies a snapshot field into the interior of a field of the same grid (throws on mismatch).
 void load_field(const Snapshot& s, const std::string& name, Field& into);
 
-struct XdmfEntry {
-  std::string h5_file;              // relative to the .xmf file
-  double time;
-  std::vector<std::string> fields;
+// One array of a snapshot as the XDMF index names it: /fields/NAME, or /vectors/NAME.
+struct XdmfArray {
+  std::string name;
+  std::string unit;
+  bool vector = false;
 };
 
-// The XDMF (v3) temporal collection over all snapshots so far.
+struct XdmfEntry {
+  std::string h5_file;              // relative to the .xmf file
+  double time;                      // [s]
+  std::vector<XdmfArray> arrays;
+};
+
+// The XDMF (v3) temporal collection over all snapshots so far (how ParaView places it: snapshot.cpp).
 void write_xdmf(const std::string& path, const Grid& grid, const std::vector<XdmfEntry>& entries);
 
 }  // namespace slurry

@@ -33,6 +33,11 @@ foreach(t check_exit_codes run_outputs interrupt_restart keys_doc bad_inputs pro
   set_tests_properties(cli.${t} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The XDMF index against the rules ParaView's readers follow (no ParaView needed).
+add_test(NAME core.xdmf_layout COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/xdmf_layout.sh
+         $<TARGET_FILE:slurry> ${CMAKE_SOURCE_DIR})
+set_tests_properties(core.xdmf_layout PROPERTIES TIMEOUT 300)
+
 # The benchmarks run (tiny sizes; correctness of their output only, no timing asserted).
 if(SLURRY_BENCH)
   add_test(NAME bench.poisson_smoke

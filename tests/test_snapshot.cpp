@@ -108,7 +108,8 @@ TEST_CASE("io.snapshot.bad_files_are_reported") {
 TEST_CASE("io.xdmf.references_every_snapshot") {
   const fs::path dir = scratch("xdmf");
   const Grid g = Grid::make(Geometry::cartesian3, {4, 3, 2}, {0, 0, 0}, {1, 1, 1}, 1);
-  write_xdmf((dir / "a.xmf").string(), g, {{"s0.h5", 0.0, {"c", "p"}}, {"s1.h5", 0.5, {"c", "p"}}});
+  const std::vector<XdmfArray> arrays = {{"c", "1"}, {"p", "Pa"}, {"velocity", "m/s", true}};
+  write_xdmf((dir / "a.xmf").string(), g, {{"s0.h5", 0.0, arrays}, {"s1.h5", 0.5, arrays}});
   std::ifstream in(dir / "a.xmf");
   std::stringstream ss;
   ss << in.rdbuf();
@@ -117,10 +118,17 @@ TEST_CASE("io.xdmf.references_every_snapshot") {
   CHECK(x.find("<Time Value=\"0.5\"/>") != std::string::npos);
   CHECK(x.find("3DCoRectMesh\" Dimensions=\"3 4 5\"") != std::string::npos);  // nodes, z y x
   CHECK(x.find("Dimensions=\"2 3 4\">s1.h5:/fields/p</DataItem>") != std::string::npos);
+  CHECK(x.find("Name=\"p [Pa]\"") != std::string::npos);
+  CHECK(x.find("AttributeType=\"Vector\"") != std::string::npos);
+  CHECK(x.find("Dimensions=\"2 3 4 3\">s1.h5:/vectors/velocity</DataItem>") != std::string::npos);
+  CHECK(x.find("Name=\"time [s]\" AttributeType=\"Scalar\" Center=\"Grid\"") != std::string::npos);
+  // 2-D: one cell layer of a 3-D mesh, in x-y (the full layout is checked by core.xdmf_layout).
   const Grid g2 = Grid::make(Geometry::cartesian2, {4, 3, 1}, {0, 0, 0}, {1, 1, 0}, 1);
-  write_xdmf((dir / "b.xmf").string(), g2, {{"s0.h5", 0.0, {"c"}}});
+  write_xdmf((dir / "b.xmf").string(), g2, {{"s0.h5", 0.0, {{"c", "1"}}}});
   std::ifstream in2(dir / "b.xmf");
   std::stringstream ss2;
   ss2 << in2.rdbuf();
-  CHECK(ss2.str().find("2DCoRectMesh\" Dimensions=\"4 5\"") != std::string::npos);
+  CHECK(ss2.str().find("3DCoRectMesh\" Dimensions=\"2 4 5\"") != std::string::npos);
+  CHECK(ss2.str().find("Dimensions=\"1 3 4\">s0.h5:/fields/c</DataItem>") != std::string::npos);
+  CHECK(ss2.str().find("2DCoRectMesh") == std::string::npos);
 }

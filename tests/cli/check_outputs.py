@@ -17,12 +17,16 @@ for g in grids:
     topo = [int(x) for x in g.find("Topology").get("Dimensions").split()]
     for att in g.findall("Attribute"):
         item = att.find("DataItem")
+        if att.get("Center") == "Grid":  # field data: the step's time
+            assert att.get("Name") == "time [s]" and float(item.text) == times[-1], att.get("Name")
+            continue
         file, path = item.text.strip().split(":")
         dims = tuple(int(x) for x in item.get("Dimensions").split())
         assert tuple(t - 1 for t in topo) == dims, (topo, dims)
         with h5py.File(os.path.join(out, file), "r") as f:
             data = f[path][...]
-            assert data.shape == dims, (path, data.shape, dims)
+            # A 2-D dataset (ny, nx) is declared as one layer (1, ny, nx) of a 3-D mesh.
+            assert data.shape == dims or (1,) + data.shape == dims, (path, data.shape, dims)
             assert np.all(np.isfinite(data))
             assert abs(f.attrs["time"] - times[-1]) < 1e-12
 assert times == sorted(times), times
