@@ -6,6 +6,9 @@ cd "$ROOT"
 # Build needs and what the tests and charts use (h5py/matplotlib read results, as users do).
 PACKAGES=(build-essential cmake libtbb-dev libeigen3-dev libhdf5-dev doctest-dev libtomlplusplus-dev
           libcli11-dev python3 python3-numpy python3-h5py python3-matplotlib)
+# What `scripts/test --paraview` adds: pvpython/pvbatch (python3-paraview is only recommended by
+# paraview) and a virtual X server for pvbatch's rendering.
+PARAVIEW_PACKAGES=(paraview python3-paraview xvfb xauth)
 
 install_packages() {
   local missing=()

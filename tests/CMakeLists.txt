@@ -38,6 +38,12 @@ add_test(NAME core.xdmf_layout COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/x
          $<TARGET_FILE:slurry> ${CMAKE_SOURCE_DIR})
 set_tests_properties(core.xdmf_layout PROPERTIES TIMEOUT 300)
 
+# ParaView itself opens the runs (label paraview: `scripts/test --paraview` installs ParaView and
+# runs it; plain `scripts/test` leaves it out). Without pvpython it is reported as skipped.
+add_test(NAME cli.paraview_open COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/paraview_open.sh
+         $<TARGET_FILE:slurry> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.paraview_open PROPERTIES TIMEOUT 300 LABELS paraview SKIP_RETURN_CODE 77)
+
 # The benchmarks run (tiny sizes; correctness of their output only, no timing asserted).
 if(SLURRY_BENCH)
   add_test(NAME bench.poisson_smoke
