@@ -100,6 +100,14 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<hsiz
   check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
 }
 
+// Copies the interior of `v` (x fastest) to out[0], out[stride], ...; an empty view writes zeros.
+void gather_interior(const ConstView& v, const Grid& g, double* out, std::size_t stride) {
+  std::size_t idx = 0;
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i, idx += stride) out[idx] = v.p ? v(i, j, k) : 0.0;
+}
+
 }  // namespace
 
 void write_snapshot(const std::string& path, const FieldStore& store,
@@ -144,11 +152,7 @@ void write_snapshot(const std::string& path, const FieldStore& store,
     std::vector<double> buf(g.cells());
     for (const auto& name : names) {
       const Field& f = store[name];
-      const ConstView v = f.view();
-      std::size_t idx = 0;
-      for (int k = 0; k < g.n[2]; ++k)
-        for (int j = 0; j < g.n[1]; ++j)
-          for (int i = 0; i < g.n[0]; ++i) buf[idx++] = v(i, j, k);
+      gather_interior(f.view(), g, buf.data(), 1);
       write_dataset(fields, name, dims, buf.data());
       H5Id d(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
       attr_string(d, "unit", f.unit());
@@ -164,11 +168,7 @@ void write_snapshot(const std::string& path, const FieldStore& store,
         for (int c = 0; c < 3; ++c) {
           const std::string& comp = vec.components[std::size_t(c)];
           components += (c ? " " : "") + (comp.empty() ? std::string("0") : comp);
-          const ConstView v = comp.empty() ? ConstView{} : store[comp].view();
-          std::size_t idx = std::size_t(c);
-          for (int k = 0; k < g.n[2]; ++k)
-            for (int j = 0; j < g.n[1]; ++j)
-              for (int i = 0; i < g.n[0]; ++i, idx += 3) vbuf[idx] = comp.empty() ? 0.0 : v(i, j, k);
+          gather_interior(comp.empty() ? ConstView{} : store[comp].view(), g, vbuf.data() + c, 3);
         }
         write_dataset(group, vec.name, vdims, vbuf.data());
         H5Id d(H5Dopen2(group, vec.name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + vec.name);
