@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# ParaView (pvpython) opens the slurry.xmf of a 2-D, an axisymmetric and a 3-D run with XDMFReader
-# and with Xdmf3ReaderS and sees what the run wrote (check_paraview.py); pvbatch under xvfb-run
-# renders the 2-D run face-on (scripts/paraview_picture.py). Exits 77 (CTest: skipped) where
+# ParaView (pvpython) opens the slurry.xmf of 2-D (advect, NS), axisymmetric and 3-D runs with
+# XDMFReader and with Xdmf3ReaderS and sees what the run wrote (check_paraview.py); pvbatch under
+# xvfb-run renders the 2-D run face-on (scripts/paraview_picture.py). Exits 77 (CTest: skipped) where
 # pvpython, pvbatch or xvfb-run is missing: `scripts/test --paraview` installs them, and sets
 # SLURRY_REQUIRE_PARAVIEW=1 so that a missing tool fails instead.
 source "$(dirname "$0")/lib.sh"
@@ -15,7 +15,7 @@ for tool in pvpython pvbatch xvfb-run; do
   fi
 done
 make_xdmf_runs "$WORK"
-for run in cartesian2 axisymmetric cartesian3; do
+for run in $XDMF_RUNS; do
   expect 0 "$run: ParaView reads what the run wrote" -- pvpython "$SRC/tests/cli/check_paraview.py" "$WORK/$run"
   grep -v '^$' "$WORK/out"
 done

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The slurry.xmf of a 2-D, an axisymmetric and a 3-D run follows the XDMF rules ParaView's readers
-# read (check_xdmf.py, no ParaView needed); and the checker rejects what those readers misplace:
-# the old 2DCoRectMesh output (tests/cli/data, written by slurry before the fix for the same 2-D
-# run) and files with the topology's or the origin's order reversed.
+# The slurry.xmf of 2-D (advect, NS), axisymmetric and 3-D runs follows the XDMF rules ParaView's
+# readers read (check_xdmf.py, no ParaView needed); and the checker rejects what those readers
+# misplace: the old 2DCoRectMesh output (tests/cli/data, written by slurry before the fix for the
+# same 2-D run) and files with the topology's or the origin's order reversed.
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/xdmf_runs.sh"
 
@@ -13,7 +13,7 @@ if ! $PY -c "import h5py, numpy" 2>/dev/null; then
 fi
 CHECK="$SRC/tests/cli/check_xdmf.py"
 make_xdmf_runs "$WORK"
-for run in cartesian2 axisymmetric cartesian3; do
+for run in $XDMF_RUNS; do
   expect 0 "$run: slurry.xmf follows the rules" -- $PY "$CHECK" "$WORK/$run"
   cat "$WORK/out"
 done
