@@ -53,6 +53,35 @@ inline double diffusion(const Grid& g, const FaceMu& mu, ConstView q, ConstView 
   return net / g.cell_volume(i, j, k);
 }
 
+// The half-cell coupling of cell (i, j, k) to its solid neighbours (fluid mask 0), summed over
+// the faces it shares with them: sum 2 mu_f A_f / (h V) [Pa s / m^2]. Where the implicit solve
+// puts the wall half a cell away, this is what its diagonal gains; times the wall's velocity on
+// each face (at rest in the r-z plane, omega r_f in swirl) it is the right-hand side's source,
+// `solid_wall_source`. (diffusion() above treats the same walls by the same half-cell flux.)
+inline double solid_wall_coefficient(const Grid& g, const FaceMu& mu, ConstView fluid, int i, int j, int k) noexcept {
+  double w = 0.0;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    w += (1.0 - fluid(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d];
+    w += (1.0 - fluid(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) * g.face_area(d, i + di, j + dj, k + dk) / g.h[d];
+  }
+  return w / g.cell_volume(i, j, k);
+}
+
+// sum over solid faces of 2 mu_f A_f / (h V) * omega r_f: the spinning wall's pull on the swirl
+// [N/m^3].
+inline double solid_wall_source(const Grid& g, const FaceMu& mu, ConstView fluid, double omega, int i, int j, int k) noexcept {
+  double w = 0.0;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const double r_lo = d == 0 ? g.face(0, i) : g.centre(0, i), r_hi = d == 0 ? g.face(0, i + 1) : g.centre(0, i);
+    w += (1.0 - fluid(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d] * omega * r_lo;
+    w += (1.0 - fluid(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) * g.face_area(d, i + di, j + dj, k + dk) / g.h[d] *
+         omega * r_hi;
+  }
+  return w / g.cell_volume(i, j, k);
+}
+
 // kappa_d mu / r^2 of cell (i, j, k): the hoop part of L_d, 0 off an axisymmetric grid.
 inline double hoop_coefficient(const Grid& g, double mu_cell, bool radial_or_swirl, int i) noexcept {
   if (!g.axisymmetric() || !radial_or_swirl) return 0.0;

@@ -4,19 +4,10 @@
 #include <cmath>
 
 #include "core/parallel.hpp"
+#include "kernels/divergence.hpp"
 
 namespace slurry {
 
-namespace {
-
-// Outward net flux sum_f A_f U_f of cell (i, j, k).
-inline double net_outflow(const Grid& g, ConstView ux, ConstView uy, ConstView uz, int i, int j, int k) {
-  double d = g.face_area(0, i + 1, j, k) * ux(i + 1, j, k) - g.face_area(0, i, j, k) * ux(i, j, k) +
-             g.face_area(1, i, j + 1, k) * uy(i, j + 1, k) - g.face_area(1, i, j, k) * uy(i, j, k);
-  if (g.dim == 3) d += g.face_area(2, i, j, k + 1) * uz(i, j, k + 1) - g.face_area(2, i, j, k) * uz(i, j, k);
-  return d;
-}
-}  // namespace
 
 PoissonBc pressure_bc(const BoundarySet& velocity_bc, int dim) {
   PoissonBc p;

@@ -12,59 +12,11 @@
 #include <cmath>
 
 #include "core/parallel.hpp"
-#include "kernels/limiters.hpp"
+#include "kernels/bcg_edge_state.hpp"
 #include "solvers/ns_stepper.hpp"
 
 namespace slurry {
 
-namespace {
-
-// The time-centred state of q on the face between cells lo and hi = lo + e_d, seen from cell c
-// (c = lo: the state at its high side; c = hi: at its low side). vel[e] are the cell velocity
-// components (ghosts filled), f the forcing of q.
-struct EdgeState {
-  Grid g;
-  ConstView q, f;
-  ConstView vel[3];
-  double dt;
-  Reconstruction slopes;  // minmod, van_leer, superbee; central: unlimited; upwind: none
-
-  double slope(double a, double b) const {
-    switch (slopes) {
-      case Reconstruction::upwind: return 0.0;
-      case Reconstruction::minmod: return limiter::minmod(a, b);
-      case Reconstruction::superbee: return limiter::superbee(a, b);
-      case Reconstruction::central: return 0.5 * (a + b);
-      case Reconstruction::van_leer: break;
-    }
-    return limiter::van_leer(a, b);
-  }
-
-  double at(int d, int ci, int cj, int ck, bool high_side) const {
-    const int di = d == 0, dj = d == 1, dk = d == 2;
-    const double qc = q(ci, cj, ck);
-    const double slope = this->slope(qc - q(ci - di, cj - dj, ck - dk), q(ci + di, cj + dj, ck + dk) - qc);
-    const double un = vel[d](ci, cj, ck);
-    double s = high_side ? qc + 0.5 * (1.0 - un * dt / g.h[d]) * slope : qc - 0.5 * (1.0 + un * dt / g.h[d]) * slope;
-    for (int e = 0; e < g.dim; ++e) {
-      if (e == d) continue;
-      const int ei = e == 0, ej = e == 1, ek = e == 2;
-      const double ue = vel[e](ci, cj, ck);
-      const double dq = ue >= 0.0 ? qc - q(ci - ei, cj - ej, ck - ek) : q(ci + ei, cj + ej, ck + ek) - qc;
-      s -= 0.5 * dt * ue * dq / g.h[e];
-    }
-    return s + 0.5 * dt * f(ci, cj, ck);
-  }
-
-  // The upwinded state on the low face of cell (i, j, k) in direction d for face velocity U.
-  double upwind(int d, int i, int j, int k, double U) const {
-    const int di = d == 0, dj = d == 1, dk = d == 2;
-    const double from_lo = at(d, i - di, j - dj, k - dk, true), from_hi = at(d, i, j, k, false);
-    return U > 0.0 ? from_lo : U < 0.0 ? from_hi : 0.5 * (from_lo + from_hi);
-  }
-};
-
-}  // namespace
 
 // Steps 2 and 3: the MAC-projected face velocities at t^{n+1/2} go to U_pre_, the advective
 // terms -(1/V) sum_f A_f U_f q_f to e2_.
@@ -81,7 +33,7 @@ void NsStepper::bcg_advection(double dt) {
 
   // Normal velocities on their faces, then the exact projection.
   for (int d = 0; d < g.dim; ++d) {
-    const EdgeState es{g, vel[d], s_[e1_[std::size_t(d)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
+    const bcg::EdgeState es{g, vel[d], s_[e1_[std::size_t(d)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
     const ConstView Un = s_[face_field("U_adv_", d)].view();
     const View U = s_[face_field("U_pre_", d)].view();
     const Box faces = face_box(g.n, d);
@@ -105,7 +57,7 @@ void NsStepper::bcg_advection(double dt) {
   const ConstView ux = s_[face_field("U_pre_", 0)].view(), uy = s_[face_field("U_pre_", 1)].view();
   const ConstView uz = g.dim == 3 ? s_[face_field("U_pre_", 2)].cview() : ConstView{};
   for (int c = 0; c < nc_; ++c) {
-    const EdgeState es{g, s_[vel_[std::size_t(c)]].view(), s_[e1_[std::size_t(c)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
+    const bcg::EdgeState es{g, s_[vel_[std::size_t(c)]].view(), s_[e1_[std::size_t(c)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
     const View o = s_[e2_[std::size_t(c)]].view();
     parallel_for("bcg_advective_term", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }

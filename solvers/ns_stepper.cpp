@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "core/parallel.hpp"
+#include "kernels/mixture.hpp"
+#include "kernels/hoop_terms.hpp"
 #include "kernels/viscous_kernels.hpp"
 
 namespace slurry {
@@ -225,9 +227,9 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   const View rho = s_[cell_field("rho")].view(), mu = s_[cell_field("mu")].view();
   const double rs = opt_.rho, ra = opt_.rho_air, ms = opt_.mu, ma = opt_.mu_air;
   parallel_for("ns_mixture", cell_box(g.n), [=](int i, int j, int k) {
-    const double al = std::clamp(0.5 * (a(i, j, k) + b(i, j, k)), 0.0, 1.0);
-    rho(i, j, k) = al * rs + (1 - al) * ra;
-    mu(i, j, k) = al * ms + (1 - al) * ma;
+    const double al = 0.5 * (a(i, j, k) + b(i, j, k));
+    rho(i, j, k) = mixture::property(al, rs, ra);
+    mu(i, j, k) = mixture::property(al, ms, ma);
   });
   fill_ghosts(rho, g, bc_, FieldRole::scalar);
   fill_ghosts(mu, g, bc_, FieldRole::scalar);
@@ -236,8 +238,8 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
     parallel_for("ns_face_properties", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k};
       lo[d] -= 1;
-      be(i, j, k) = 2.0 / (rho(i, j, k) + rho(lo[0], lo[1], lo[2]));
-      mf(i, j, k) = 0.5 * (mu(i, j, k) + mu(lo[0], lo[1], lo[2]));
+      be(i, j, k) = mixture::face_beta(rho(lo[0], lo[1], lo[2]), rho(i, j, k));
+      mf(i, j, k) = mixture::face_viscosity(mu(lo[0], lo[1], lo[2]), mu(i, j, k));
     });
   }
   set_projection_faces();
@@ -418,8 +420,8 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
       if (forced) e += force(i, j, k);
       if (has_swirl) {
         const double r = g.centre(0, i);
-        if (c == 0) e += w(i, j, k) * w(i, j, k) / r;          // centripetal: u_theta^2 / r
-        if (swirl) e -= ur(i, j, k) * w(i, j, k) / r;          // Coriolis-type: -u_r u_theta / r
+        if (c == 0) e += hoop::centripetal(w(i, j, k), r);
+        if (swirl) e += hoop::coriolis(ur(i, j, k), w(i, j, k), r);
       }
       double visc = 0.0;
       if (explicit_visc) {
@@ -499,16 +501,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
       const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
       parallel_for("ns_visc_a", cell_box(g.n), [=](int i, int j, int k) {
         const double mu_c = variable ? muc(i, j, k) : mu0;
-        double wall = 0.0;
-        if (masks && m(i, j, k) > 0.5) {
-          for (int d = 0; d < g.dim; ++d) {
-            const int di = d == 0, dj = d == 1, dk = d == 2;
-            wall += (1.0 - m(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d];
-            wall += (1.0 - m(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) *
-                    g.face_area(d, i + di, j + dj, k + dk) / g.h[d];
-          }
-          wall /= g.cell_volume(i, j, k);
-        }
+        const double wall = (masks && m(i, j, k) > 0.5) ? viscous::solid_wall_coefficient(g, mu, m, i, j, k) : 0.0;
         a(i, j, k) = (variable ? rho(i, j, k) : rho0) / (th * dt) + viscous::hoop_coefficient(g, mu_c, kappa, i) + wall;
       });
       im.mg[std::size_t(c)]->set_coefficients(im.work["a"].view(), im.work["bx"].view(), im.work["by"].view(),
@@ -539,17 +532,8 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
       const double r_c = variable ? rho(i, j, k) : rho0;
       const double e = corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k);
       const double rhs = r_c / dt * (un(i, j, k) + dt * e) + (lo.p ? lo(i, j, k) : 0.0);
-      double wall = 0.0;  // the solid's velocity omega r_face, half a cell away
-      if (masks && swirl && m(i, j, k) > 0.5) {
-        for (int d = 0; d < g.dim; ++d) {
-          const int di = d == 0, dj = d == 1, dk = d == 2;
-          const double r_lo = d == 0 ? g.face(0, i) : g.centre(0, i), r_hi = d == 0 ? g.face(0, i + 1) : g.centre(0, i);
-          wall += (1.0 - m(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d] * om * r_lo;
-          wall += (1.0 - m(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) *
-                  g.face_area(d, i + di, j + dj, k + dk) / g.h[d] * om * r_hi;
-        }
-        wall /= g.cell_volume(i, j, k);
-      }
+      // The spinning solid's velocity omega r_face, half a cell away.
+      const double wall = (masks && swirl && m(i, j, k) > 0.5) ? viscous::solid_wall_source(g, mu, m, om, i, j, k) : 0.0;
       f(i, j, k) = rhs / th + wall;
       o(i, j, k) = un(i, j, k);
     });

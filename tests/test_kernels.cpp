@@ -1,0 +1,107 @@
+// The small pure functions of kernels/ that the steppers' loops call: each against a value known
+// by hand or an exact property.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "core/field.hpp"
+#include "core/grid.hpp"
+#include "kernels/bcg_edge_state.hpp"
+#include "kernels/divergence.hpp"
+#include "kernels/hoop_terms.hpp"
+#include "kernels/mixture.hpp"
+#include "kernels/viscous_kernels.hpp"
+
+using namespace slurry;
+
+TEST_CASE("kernels.mixture_law") {
+  CHECK(mixture::property(1.0, 1700.0, 1.2) == 1700.0);
+  CHECK(mixture::property(0.0, 1700.0, 1.2) == 1.2);
+  CHECK(mixture::property(0.25, 1700.0, 1.2) == doctest::Approx(0.25 * 1700 + 0.75 * 1.2).epsilon(1e-15));
+  CHECK(mixture::property(1.0 + 1e-16, 1700.0, 1.2) == 1700.0);  // clamped
+  CHECK(mixture::property(-1e-3, 0.02, 1.8e-5) == 1.8e-5);
+  // The face: 1 / (mean density); hydrostatic balance across a jump needs exactly that.
+  CHECK(mixture::face_beta(1000.0, 1.2) == doctest::Approx(1.0 / 500.6).epsilon(1e-15));
+  CHECK(mixture::face_viscosity(1e-3, 1.8e-5) == doctest::Approx(0.5 * (1e-3 + 1.8e-5)).epsilon(1e-15));
+}
+
+TEST_CASE("kernels.hoop_terms_conserve_angular_momentum") {
+  // Solid-body rotation u_theta = Omega r: the centripetal term is Omega^2 r.
+  CHECK(hoop::centripetal(3.0 * 0.2, 0.2) == doctest::Approx(9.0 * 0.2).epsilon(1e-15));
+  // d(r u_theta)/dt = 0 along a radial path: r du_theta/dt + u_r u_theta = 0.
+  const double r = 0.3, ur = 0.7, ut = 1.9;
+  CHECK(r * hoop::coriolis(ur, ut, r) + ur * ut == doctest::Approx(0.0).epsilon(1e-15));
+}
+
+TEST_CASE("kernels.solid_wall_half_cell_terms") {
+  // One fluid cell with a solid neighbour on its high-x side, uniform mu: the coupling is
+  // 2 mu A / (h V) = 2 mu / h^2 on a Cartesian grid; and with the solid spinning, the source is
+  // that times omega r_face on the shared face.
+  const Grid g = Grid::make(Geometry::axisymmetric, {4, 3, 1}, {0.1, 0, 0}, {0.5, 0.3, 0}, 1);
+  FieldStore s(g);
+  View m = s.add("m", "1").view(), mx = s.add("mx", "Pa s").view(), my = s.add("my", "Pa s").view();
+  for (double& v : s["m"].storage()) v = 1.0;
+  for (double& v : s["mx"].storage()) v = 0.02;
+  for (double& v : s["my"].storage()) v = 0.02;
+  m(2, 1) = 0.0;   // the solid cell, right of (1, 1)
+  const viscous::FaceMu mu{mx, my, ConstView{}};
+  const double h = 0.1, A = g.face_area(0, 2, 1, 0), V = g.cell_volume(1, 1, 0);
+  CHECK(viscous::solid_wall_coefficient(g, mu, m, 1, 1, 0) == doctest::Approx(2 * 0.02 * A / (h * V)).epsilon(1e-14));
+  CHECK(viscous::solid_wall_coefficient(g, mu, m, 0, 0, 0) == 0.0);   // no solid neighbour
+  const double omega = 5.0, r_face = g.face(0, 2);
+  CHECK(viscous::solid_wall_source(g, mu, m, omega, 1, 1, 0) ==
+        doctest::Approx(2 * 0.02 * A / (h * V) * omega * r_face).epsilon(1e-14));
+  // The cell above the solid (2, 2) sees it across a z face, at the cell's own radius.
+  const double Az = g.face_area(1, 2, 2, 0), Vz = g.cell_volume(2, 2, 0);
+  CHECK(viscous::solid_wall_source(g, mu, m, omega, 2, 2, 0) ==
+        doctest::Approx(2 * 0.02 * Az / (h * Vz) * omega * g.centre(0, 2)).epsilon(1e-14));
+}
+
+TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {
+  // U = (a x, b y) on faces: div = a + b on Cartesian cells; axisymmetric u_r = r: (1/r) d(r^2)/dr = 2.
+  const Grid g = Grid::make(Geometry::cartesian2, {5, 4, 1}, {0, 0, 0}, {1, 2, 0}, 1);
+  Field ux("ux", "m/s", g), uy("uy", "m/s", g);
+  for (int j = -1; j <= 4; ++j)
+    for (int i = -1; i <= 5; ++i) {
+      ux.view()(i, j) = 0.3 * g.face(0, i);
+      uy.view()(i, j) = -0.7 * g.face(1, j);
+    }
+  CHECK(net_outflow(g, ux.view(), uy.view(), ConstView{}, 2, 1, 0) / g.cell_volume(2, 1, 0) == doctest::Approx(-0.4).epsilon(1e-13));
+  const Grid a = Grid::make(Geometry::axisymmetric, {5, 4, 1}, {0, 0, 0}, {1, 2, 0}, 1);
+  Field ur("ur", "m/s", a), uz("uz", "m/s", a);
+  for (int j = -1; j <= 4; ++j)
+    for (int i = -1; i <= 5; ++i) ur.view()(i, j) = a.face(0, i);
+  for (int i = 0; i < 5; ++i)
+    CHECK(net_outflow(a, ur.view(), uz.view(), ConstView{}, i, 2, 0) / a.cell_volume(i, 2, 0) == doctest::Approx(2.0).epsilon(1e-13));
+}
+
+TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
+  // q = c0 + cx x + cy y advected by a uniform (u, v) with no forcing: the time-centred state on
+  // a face is q(x_face - u dt / 2, y_face - v dt / 2) from either side, whatever the limiter
+  // (the slopes of a linear field agree), including the transverse term.
+  const Grid g = Grid::make(Geometry::cartesian2, {8, 8, 1}, {0, 0, 0}, {1, 1, 0}, 2);
+  FieldStore s(g);
+  View q = s.add("q", "1").view(), f = s.add("f", "1").view(), u = s.add("u", "m/s").view(), v = s.add("v", "m/s").view();
+  const double U = 0.8, Vv = -0.5, dt = 0.05;
+  for (int j = -2; j < 10; ++j)
+    for (int i = -2; i < 10; ++i) {
+      q(i, j) = 1.0 + 2.0 * g.centre(0, i) - 3.0 * g.centre(1, j);
+      f(i, j) = 0.0;
+      u(i, j) = U;
+      v(i, j) = Vv;
+    }
+  for (const Reconstruction r : {Reconstruction::minmod, Reconstruction::van_leer, Reconstruction::central}) {
+    const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, r};
+    // x face between cells (3, 4) and (4, 4), at x = g.face(0, 4), y = centre(1, 4).
+    const double xf = g.face(0, 4), yc = g.centre(1, 4);
+    const double exact = 1.0 + 2.0 * (xf - 0.5 * U * dt) - 3.0 * (yc - 0.5 * Vv * dt);
+    CHECK(es.at(0, 3, 4, 0, true) == doctest::Approx(exact).epsilon(1e-13));   // from the low cell
+    CHECK(es.at(0, 4, 4, 0, false) == doctest::Approx(exact).epsilon(1e-13));  // from the high cell
+    CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
+  }
+  // A forcing f adds f dt / 2.
+  for (double& x : s["f"].storage()) x = 4.0;
+  const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::van_leer};
+  const double exact = 1.0 + 2.0 * (g.face(0, 4) - 0.5 * U * dt) - 3.0 * (g.centre(1, 4) - 0.5 * Vv * dt) + 0.5 * dt * 4.0;
+  CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
+}
