@@ -26,8 +26,12 @@ Schema common_schema(const std::vector<std::string>& models) {
                  " (see docs/boundaries.md); z faces apply only to 3-D grids");
     s.real(p + ".value", 0.0, "field unit",
            "scalar value (dirichlet, inflow) or outward normal gradient (neumann, field unit per m)");
-    s.real_array(p + ".velocity", "[0.0, 0.0, 0.0]", "m/s", "wall velocity (no_slip) or inflow velocity (inflow, dirichlet)")
+    s.real_array(p + ".velocity", "[0.0, 0.0, 0.0]", "m/s",
+                 "wall velocity (no_slip), inflow velocity (inflow: its mean over the face) or dirichlet velocity")
         .length(2, 3);
+    s.choice(p + ".profile", "uniform", {"uniform", "parabolic"},
+             "inflow: the velocity's shape across the face, uniform or the developed laminar profile (planar 6 s (1 - s), "
+             "Hagen-Poiseuille or annular on axisymmetric z faces), with `velocity` its mean");
   }
 
   s.real("time.t_end", 1.0, "s", "simulated end time").positive();
@@ -118,6 +122,9 @@ BoundarySet read_boundaries(Scene& scene, const Grid& grid) {
     b.value = scene.get_real(p + ".value");
     const auto v = scene.get_real_array(p + ".velocity");
     for (std::size_t c = 0; c < v.size() && c < 3; ++c) b.velocity[c] = v[c];
+    b.profile = scene.get_string(p + ".profile") == "parabolic" ? InflowProfile::parabolic : InflowProfile::uniform;
+    if (b.profile != InflowProfile::uniform && b.type != BcType::inflow)
+      scene.error(p + ".profile", "a profile applies to an inflow face only");
     if (d >= grid.dim) {
       // Defaults are fine (a resolved 2-D scene lists them); anything else is a mistake.
       if (b.type != BcType::periodic || b.value != 0.0 || b.velocity != std::array<double, 3>{0, 0, 0})

@@ -21,7 +21,7 @@ Schema ns_schema() {
   s.real("ns.rho", 1.0, "kg/m^3", "density of the fluid (of the suspension with two fluids)").positive();
   s.real("ns.mu", 1e-3, "Pa s", "dynamic viscosity of the fluid (of the suspension with two fluids)").positive();
   s.real("ns.Re", 0.0, "1",
-         "if > 0, sets ns.mu = rho U L / Re with U the fastest wall speed and L the domain's x extent (the cavity)")
+         "if > 0, sets ns.mu = rho U L / Re with U the fastest wall or inflow speed and L the domain's x extent (the cavity)")
       .non_negative();
   s.boolean("ns.two_fluid", false, "a volume fraction alpha of suspension in air, advected by THINC/VOF");
   s.real("ns.rho_air", 1.2, "kg/m^3", "density of the air (two fluids)").positive();
@@ -93,16 +93,31 @@ class NsModel final : public Model {
     o.viscous_solver.max_iterations = 100;
 
     if (o.swirl && !grid_.axisymmetric()) scene.error("ns.swirl", "the swirl velocity needs grid.geometry = \"axisymmetric\"");
+    bool inflow = false, outflow = false;
     for (int f = 0; f < 2 * grid_.dim; ++f) {
-      const BcType t = bc_.face[std::size_t(f)].type;
-      if (t != BcType::periodic && t != BcType::no_slip && t != BcType::free_slip && t != BcType::axis)
-        scene.error(std::string("boundary.") + face_name(f) + ".type",
-                    "the ns scene takes periodic, no_slip, free_slip and axis faces (inflow/outflow come with the mill)");
-      const auto& v = bc_.face[std::size_t(f)].velocity;
+      const FaceBc& b = bc_.face[std::size_t(f)];
+      const BcType t = b.type;
+      const std::string key = std::string("boundary.") + face_name(f);
+      if (t == BcType::dirichlet || t == BcType::neumann)
+        scene.error(key + ".type", "the ns scene takes periodic, no_slip, free_slip, axis, inflow (a velocity inlet) and outflow (a pressure outlet) faces");
+      const auto& v = b.velocity;
       if (v[std::size_t(face_dir(f))] != 0.0 && t == BcType::no_slip)
-        scene.error(std::string("boundary.") + face_name(f) + ".velocity", "a wall may move only tangentially (its normal component must be 0)");
-      wall_speed_ = std::max(wall_speed_, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+        scene.error(key + ".velocity", "a wall may move only tangentially (its normal component must be 0)");
+      if (t == BcType::inflow) {
+        inflow = true;
+        const double vn = v[std::size_t(face_dir(f))];
+        if (!(face_is_high(f) ? vn < 0 : vn > 0))
+          scene.error(key + ".velocity", "an inflow's normal component must point into the domain (" +
+                                             std::string(face_is_high(f) ? "< 0" : "> 0") + " on " + face_name(f) + ")");
+        if (b.value < 0 || b.value > 1) scene.error(key + ".value", "the inflow's suspension fraction alpha must lie in [0, 1]");
+      }
+      outflow = outflow || t == BcType::outflow;
+      // The velocity scale: the fastest wall, or an inflow's peak (twice its mean when parabolic).
+      const double peak = t == BcType::inflow && b.profile == InflowProfile::parabolic ? 2.0 : 1.0;
+      wall_speed_ = std::max(wall_speed_, peak * std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
     }
+    if (inflow && !outflow)
+      scene.error("boundary", "an inflow needs an outflow face: the incompressible flow has nowhere else to go");
     L_ = grid_.hi[0] - grid_.lo[0];
     const double Re = scene.get_real("ns.Re");
     if (Re > 0) {
@@ -244,6 +259,7 @@ class NsModel final : public Model {
     taylor_green_results(t, r);
     cavity_results(r);
     couette_results(r);
+    developed_flow_results(r);
     if (opt_.two_fluid) {
       const Grid g = grid_;
       const ConstView a = store_["alpha"].view();
@@ -372,6 +388,42 @@ class NsModel final : public Model {
     }
     r.push_back({"ghia_u_error_max", eu, "m/s"});
     r.push_back({"ghia_v_error_max", ev, "m/s"});
+  }
+
+  // A channel or pipe fed by an inflow and left through an outflow on opposite faces of the
+  // streamwise direction, between no-slip walls (or a wall and the axis): downstream the flow
+  // is the developed laminar one, u = 6 U s (1 - s) across the channel, u_z = 2 U (1 - r^2/R^2)
+  // in the pipe, with dp/dx = -12 mu U / H^2, dp/dz = -8 mu U / R^2 (U the inflow's mean).
+  // Reported: the largest deviation of the last cell column (row) from it, and the pressure
+  // gradient between the last two columns against the exact one.
+  void developed_flow_results(std::vector<Result>& r) const {
+    if (grid_.dim != 2 || opt_.two_fluid) return;
+    int along = -1;
+    for (int d = 0; d < 2; ++d)
+      if (bc_.face[std::size_t(2 * d)].type == BcType::inflow && bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow) along = d;
+    if (along < 0) return;
+    const int across = 1 - along;
+    const BcType a_lo = bc_.face[std::size_t(2 * across)].type, a_hi = bc_.face[std::size_t(2 * across + 1)].type;
+    const bool pipe = grid_.axisymmetric() && along == 1 && a_lo == BcType::axis && a_hi == BcType::no_slip;
+    const bool channel = !grid_.axisymmetric() && a_lo == BcType::no_slip && a_hi == BcType::no_slip;
+    if (!pipe && !channel) return;
+    const double U = bc_.face[std::size_t(2 * along)].velocity[std::size_t(along)];
+    const double H = grid_.hi[across] - grid_.lo[across];
+    const ConstView q = store_[along == 0 ? "u" : "v"].view(), p = store_["p"].view();
+    const int last = grid_.n[along] - 1;
+    double e = 0, grad = 0;
+    for (int m = 0; m < grid_.n[across]; ++m) {
+      const double x = grid_.centre(across, m), s = (x - grid_.lo[across]) / H;
+      const double exact = pipe ? 2 * U * (1 - s * s) : 6 * U * s * (1 - s);
+      const int i = along == 0 ? last : m, j = along == 0 ? m : last;
+      e = std::max(e, std::fabs(q(i, j, 0) - exact));
+      const int i2 = along == 0 ? last - 1 : m, j2 = along == 0 ? m : last - 1;
+      grad += (p(i, j, 0) - p(i2, j2, 0)) / grid_.h[along] / grid_.n[across];
+    }
+    const double exact_grad = pipe ? -8 * opt_.mu * U / (H * H) : -12 * opt_.mu * U / (H * H);
+    r.push_back({"developed_profile_error_max", e, "m/s"});
+    r.push_back({"developed_pressure_gradient", grad, "Pa/m"});
+    r.push_back({"developed_pressure_gradient_exact", exact_grad, "Pa/m"});
   }
 
   // Circular Couette flow: swirl between two no-slip cylinders (walls at x_lo, x_hi turning at

@@ -1,5 +1,7 @@
 #include "core/boundary.hpp"
 
+#include <cmath>
+
 #include "core/parallel.hpp"
 
 namespace slurry {
@@ -32,11 +34,12 @@ std::optional<BcType> bc_from_name(const std::string& s) {
 
 namespace {
 
-enum class GhostRule { copy_periodic, odd, even };
+enum class GhostRule { copy_periodic, odd, even, constant };
 
 struct Rule {
   GhostRule rule;
   double value;  // Dirichlet value (odd) or outward gradient (even)
+  InflowProfile shape = InflowProfile::uniform;  // of an inflow velocity's value across the face
 };
 
 Rule rule_for(const FaceBc& b, int dir, FieldRole role) {
@@ -49,8 +52,10 @@ Rule rule_for(const FaceBc& b, int dir, FieldRole role) {
   const double vd = comp >= 0 ? b.velocity[comp] : (role == FieldRole::swirl ? b.velocity[2] : 0.0);
   switch (b.type) {
     case BcType::periodic: return {GhostRule::copy_periodic, 0.0};
-    case BcType::dirichlet:
-    case BcType::inflow: return vel ? Rule{GhostRule::odd, vd} : Rule{GhostRule::odd, b.value};
+    case BcType::dirichlet: return vel ? Rule{GhostRule::odd, vd} : Rule{GhostRule::odd, b.value};
+    // An inflow scalar is advected in: its ghosts hold the inflow value itself, the upwind state
+    // (an odd reflection, 2 v - q, would hand an advection scheme values outside [0, 1]).
+    case BcType::inflow: return vel ? Rule{GhostRule::odd, vd, b.profile} : Rule{GhostRule::constant, b.value};
     case BcType::neumann: return {GhostRule::even, b.value};
     case BcType::no_slip:
       if (!vel) return {GhostRule::even, 0.0};
@@ -76,8 +81,15 @@ void fill_face(View f, const Grid& grid, int face, Rule r, Box span) {
   const double h = grid.h[d];
   span.lo[d] = 0;
   span.hi[d] = 1;
+  const bool shaped = r.shape != InflowProfile::uniform;
+  const Grid g = grid;
   parallel_for("fill_face", span, [=](int i, int j, int k) {
     std::array<int, 3> c{i, j, k};
+    Rule rr = r;
+    if (shaped) {
+      const double x = g.centre(0, i), y = g.centre(1, j), z = g.dim == 3 ? g.centre(2, k) : 0.0;
+      rr.value = r.value * inflow_shape(g, face, r.shape, x, y, z);
+    }
     for (int m = 1; m <= G; ++m) {
       std::array<int, 3> ghost = c, src = c;
       ghost[d] = high ? n - 1 + m : -m;
@@ -87,14 +99,42 @@ void fill_face(View f, const Grid& grid, int face, Rule r, Box span) {
       } else {
         src[d] = high ? n - m : m - 1;
         const double u = f(src[0], src[1], src[2]);
-        f(ghost[0], ghost[1], ghost[2]) =
-            r.rule == GhostRule::odd ? 2.0 * r.value - u : u + (2 * m - 1) * h * r.value;
+        f(ghost[0], ghost[1], ghost[2]) = rr.rule == GhostRule::odd        ? 2.0 * rr.value - u
+                                          : rr.rule == GhostRule::constant ? rr.value
+                                                                           : u + (2 * m - 1) * h * rr.value;
       }
     }
   });
 }
 
 }  // namespace
+
+double inflow_shape(const Grid& g, int face, InflowProfile p, double x, double y, double z) {
+  if (p == InflowProfile::uniform) return 1.0;
+  const int d = face_dir(face);
+  const double pos[3] = {x, y, z};
+  auto planar = [&](int e) {
+    const double s = (pos[e] - g.lo[e]) / (g.hi[e] - g.lo[e]);
+    return s <= 0.0 || s >= 1.0 ? 0.0 : 6.0 * s * (1.0 - s);
+  };
+  if (g.axisymmetric() && d == 1) {
+    const double R = g.hi[0], r = x;
+    if (g.lo[0] <= 0.0) return r >= R ? 0.0 : 2.0 * (1.0 - r * r / (R * R));  // Hagen-Poiseuille
+    // Annular Poiseuille: u ~ 1 - (r/R)^2 + (1 - k^2) ln(r/R) / ln(1/k), k = R_i / R, scaled to mean 1
+    // over the annulus (area weight r).
+    const double k = g.lo[0] / R;
+    if (r <= g.lo[0] || r >= R) return 0.0;
+    const double L = std::log(1.0 / k);
+    const double shape = 1.0 - (r / R) * (r / R) + (1.0 - k * k) * std::log(r / R) / L;
+    // Mean of the shape over the annulus (closed form of the integral of shape r dr / int r dr).
+    const double mean = 0.5 * ((1.0 + k * k) - (1.0 - k * k) / L);
+    return shape / mean;
+  }
+  double f = 1.0;
+  for (int e = 0; e < g.dim; ++e)
+    if (e != d) f *= planar(e);
+  return f;
+}
 
 void fill_ghosts(View f, const Grid& grid, const BoundarySet& bc, FieldRole role) {
   Box span;

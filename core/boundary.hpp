@@ -16,7 +16,7 @@
 //   no_slip    zero gradient          0                       wall velocity[d]
 //   free_slip  zero gradient          0                       zero gradient
 //   axis       zero gradient          0                       0 (swirl) / zero gradient (axial)
-//   inflow     value                  velocity[d]             velocity[d]
+//   inflow     value (in every ghost)  velocity[d] (profile)   velocity[d] (profile)
 //   outflow    zero gradient          zero gradient           zero gradient
 
 #include <array>
@@ -39,10 +39,21 @@ const char* face_name(int face);
 const char* bc_name(BcType t);
 std::optional<BcType> bc_from_name(const std::string& s);
 
+// The shape of an inflow velocity across its face. `velocity` is the mean over the face either way
+// (the flow rate is velocity . n times the face's area).
+//   uniform:   velocity everywhere on the face
+//   parabolic: the fully developed laminar profile between the face's walls: 6 s (1 - s) across a
+//              planar channel (s in [0, 1] across the face), Hagen-Poiseuille 2 (1 - r^2/R^2) on an
+//              axisymmetric face normal to z that reaches the axis, the annular Poiseuille profile
+//              on one that does not; in 3-D the product of the planar shapes in the two transverse
+//              directions (a rectangular duct's profile only approximately).
+enum class InflowProfile { uniform, parabolic };
+
 struct FaceBc {
   BcType type = BcType::periodic;
   double value = 0.0;                      // scalar Dirichlet/inflow value or Neumann gradient
-  std::array<double, 3> velocity{0, 0, 0}; // wall or inflow velocity [m/s]
+  std::array<double, 3> velocity{0, 0, 0}; // wall or inflow velocity [m/s] (inflow: the face mean)
+  InflowProfile profile = InflowProfile::uniform;
 };
 
 struct BoundarySet {
@@ -53,6 +64,9 @@ struct BoundarySet {
 // What a field is, for the meaning of the physical boundary types. `swirl` is the azimuthal
 // velocity of an axisymmetric grid (tangential to every face, zero on the axis).
 enum class FieldRole { scalar, velocity_x, velocity_y, velocity_z, swirl };
+
+// The factor (mean 1 over the face) of an inflow profile at the point (x, y, z) of face `face`.
+double inflow_shape(const Grid& g, int face, InflowProfile p, double x, double y, double z);
 
 // Fills every ghost cell of `f` (faces, edges and corners) from its interior.
 void fill_ghosts(View f, const Grid& grid, const BoundarySet& bc, FieldRole role);

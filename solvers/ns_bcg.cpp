@@ -36,16 +36,21 @@ void NsStepper::bcg_advection(double dt) {
     const bcg::EdgeState es{g, vel[d], s_[e1_[std::size_t(d)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
     const ConstView Un = s_[face_field("U_adv_", d)].view();
     const View U = s_[face_field("U_pre_", d)].view();
+    const ConstView Ub = s_[face_field("U_in_", d)].view();
     const Box faces = face_box(g.n, d);
     const int n = g.n[d];
     const bool periodic = bc_.periodic(d);
+    const bool open_lo = bc_.face[std::size_t(2 * d)].type == BcType::outflow;
+    const bool open_hi = bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
     parallel_for("bcg_edge_velocity", faces, [=](int i, int j, int k) {
       const int f = d == 0 ? i : d == 1 ? j : k;
       int lo[3] = {i, j, k};
       lo[d] -= 1;
-      const bool wall = !periodic && (f == 0 || f == n);
+      // Boundary faces: prescribed (walls 0, inflow U_in_), or an outflow's extrapolated state.
+      const bool boundary = !periodic && (f == 0 || f == n);
+      const bool open = (f == 0 && open_lo) || (f == n && open_hi);
       const bool solid = masks && (m(i, j, k) < 0.5 || m(lo[0], lo[1], lo[2]) < 0.5);
-      U(i, j, k) = (wall || solid) ? 0.0 : es.upwind(d, i, j, k, Un(i, j, k));
+      U(i, j, k) = solid ? 0.0 : (boundary && !open) ? Ub(i, j, k) : es.upwind(d, i, j, k, Un(i, j, k));
     });
   }
   // The source of the phase's projection holds for these face velocities too (S at t^{n+1/2}).

@@ -50,8 +50,8 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   if (opt_.swirl && !g.axisymmetric()) throw std::invalid_argument("swirl needs an axisymmetric grid");
   for (int f = 0; f < 2 * g.dim; ++f) {
     const BcType t = bc_.face[std::size_t(f)].type;
-    if (t == BcType::inflow || t == BcType::outflow || t == BcType::dirichlet || t == BcType::neumann)
-      throw std::invalid_argument(std::string("the incompressible stepper takes periodic, no_slip, free_slip and axis faces; ") +
+    if (t == BcType::dirichlet || t == BcType::neumann)
+      throw std::invalid_argument(std::string("the incompressible stepper takes periodic, no_slip, free_slip, axis, inflow and outflow faces; ") +
                                   face_name(f) + " is " + bc_name(t));
   }
   nc_ = g.dim + (opt_.swirl ? 1 : 0);
@@ -85,7 +85,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     vof_ = std::make_unique<VofAdvection>(s_, a, bc_, opt_.vof);
   }
   for (int d = 0; d < g.dim; ++d) {
-    for (const char* p : {"U_adv_", "U_adv_next_", "U_pre_", "U_post_"}) s_.add(face_field(p, d), "m/s");
+    for (const char* p : {"U_adv_", "U_adv_next_", "U_pre_", "U_post_", "U_in_"}) s_.add(face_field(p, d), "m/s");
     if (!opt_.bcg) s_.add(face_field("U_star_", d), "m/s");  // the Heun predictor's faces
     s_.add(face_field("beta_", d), "m^3/kg");
     s_.add(face_field("mu_", d), "Pa s");
@@ -111,6 +111,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     next_.push_back(face_field("U_adv_next_", d));
   }
   set_projection_faces();
+  set_inflow_faces();
   if (theta_ > 0) {
     implicit_ = std::make_unique<Implicit>(g);
     for (int c = 0; c < nc_; ++c) {
@@ -125,13 +126,18 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
         if (e >= g.dim || b.type == BcType::periodic) t = PoissonBcType::periodic;
         else if (b.type == BcType::no_slip) { t = PoissonBcType::dirichlet; data[std::size_t(f)] = normal ? 0.0 : wall; }
         else if (b.type == BcType::free_slip && normal) t = PoissonBcType::dirichlet;
-        pb.face[std::size_t(f)] = t;
+        else if (b.type == BcType::inflow) { t = PoissonBcType::dirichlet; data[std::size_t(f)] = wall; }
+        pb.face[std::size_t(f)] = t;  // outflow: zero gradient (Neumann)
       }
       implicit_->mg.push_back(std::make_unique<Multigrid>(implicit_->grid, pb, opt_.viscous_solver));
       for (int f = 0; f < 2 * g.dim; ++f)
         if (pb.face[std::size_t(f)] == PoissonBcType::dirichlet && data[std::size_t(f)] != 0.0) {
           const double v = data[std::size_t(f)];
-          implicit_->mg.back()->set_boundary_data(f, [v](double, double, double) { return v; });
+          const InflowProfile shape = bc_.face[std::size_t(f)].type == BcType::inflow ? bc_.face[std::size_t(f)].profile
+                                                                                        : InflowProfile::uniform;
+          const Grid gg = g;
+          implicit_->mg.back()->set_boundary_data(
+              f, [v, shape, gg, f](double x, double y, double z) { return v * inflow_shape(gg, f, shape, x, y, z); });
         }
     }
   }
@@ -157,6 +163,31 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double 
   set_projection_faces();
   last_setup_dt_ = -1.0;
   impose_solid(vel_);
+}
+
+// U_in_: the prescribed normal velocity on every inflow face (its profile at the face centre), 0
+// on all other faces.
+void NsStepper::set_inflow_faces() {
+  const Grid g = s_.grid();
+  for (int d = 0; d < g.dim; ++d) {
+    const View U = s_[face_field("U_in_", d)].view();
+    for (double& v : s_[face_field("U_in_", d)].storage()) v = 0.0;
+    for (int side = 0; side < 2; ++side) {
+      const int f = 2 * d + side;
+      const FaceBc& b = bc_.face[std::size_t(f)];
+      if (b.type != BcType::inflow) continue;
+      Box faces = face_box(g.n, d);
+      faces.lo[d] = side == 0 ? 0 : g.n[d];
+      faces.hi[d] = faces.lo[d] + 1;
+      const double v = b.velocity[std::size_t(d)];
+      const InflowProfile shape = b.profile;
+      parallel_for("ns_inflow_faces", faces, [=](int i, int j, int k) {
+        double x = g.centre(0, i), y = g.centre(1, j), z = g.dim == 3 ? g.centre(2, k) : 0.0;
+        (d == 0 ? x : d == 1 ? y : z) = g.face(d, d == 0 ? i : d == 1 ? j : k);
+        U(i, j, k) = v * inflow_shape(g, f, shape, x, y, z);
+      });
+    }
+  }
 }
 
 void NsStepper::set_extra_force(const std::vector<std::string>& fields) {
@@ -246,14 +277,16 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   last_setup_dt_ = -1.0;
 }
 
-// Face values of the in-plane components of `cell`. Interior faces: the mean of the two cells.
-// Faces where the normal velocity is prescribed (walls, solids: 0 here) get it. With `pre_too`
-// the values go to U_post_ (what the exact projection corrects) and U_pre_ gets, on prescribed
-// faces, the adjacent fluid cell's value less base_scale * base (what the approximate projection
-// corrects the cell by: the normal momentum balance at the wall); otherwise they go to
-// prefix + x/y/z.
+// Face values of the in-plane components of `cell`. Interior faces: the mean of the two cells;
+// outflow faces: the adjacent cell's value (the projection then corrects them). Faces where the
+// normal velocity is prescribed get boundary_scale times it (walls and solids 0, inflow faces
+// U_in_: with the scale of what is projected: 1 for a velocity, 1/dt for W = u'/dt, 0 for a
+// tendency). With `pre_too` the values go to U_post_ (what the exact projection corrects) and
+// U_pre_ gets, on prescribed faces, that value plus the adjacent fluid cell's value less
+// base_scale * base (what the approximate projection corrects the cell by: the normal momentum
+// balance at the wall); otherwise they go to prefix + x/y/z.
 void NsStepper::face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
-                                const std::vector<std::string>* base, double base_scale) {
+                                const std::vector<std::string>* base, double base_scale, double boundary_scale) {
   const Grid g = s_.grid();
   const ConstView m = fluid();
   const bool masks = has_solid_;
@@ -263,8 +296,12 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
     const double bs = base ? base_scale : 0.0;
     const View U = s_[face_field(pre_too ? "U_post_" : prefix, d)].view();
     const View P = pre_too ? s_[face_field("U_pre_", d)].view() : View{};
+    const ConstView Ub = s_[face_field("U_in_", d)].view();
     const int n = g.n[d];
     const bool periodic = bc_.periodic(d);
+    const bool open_lo = bc_.face[std::size_t(2 * d)].type == BcType::outflow;
+    const bool open_hi = bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
+    const double sc = boundary_scale;
     parallel_for("ns_face_values", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
       const int f = hi[d];
@@ -279,10 +316,17 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
         if (pre_too) P(i, j, k) = v;
         return;
       }
-      U(i, j, k) = 0.0;
+      if ((f == 0 && open_lo && hi_fluid) || (f == n && open_hi && lo_fluid)) {
+        const double v = f == 0 ? q(hi[0], hi[1], hi[2]) : q(lo[0], lo[1], lo[2]);
+        U(i, j, k) = v;
+        if (pre_too) P(i, j, k) = v;
+        return;
+      }
+      const double u_b = sc * Ub(i, j, k);
+      U(i, j, k) = u_b;
       if (pre_too)
-        P(i, j, k) = lo_fluid ? q(lo[0], lo[1], lo[2]) - bs * b(lo[0], lo[1], lo[2])
-                     : hi_fluid ? q(hi[0], hi[1], hi[2]) - bs * b(hi[0], hi[1], hi[2]) : 0.0;
+        P(i, j, k) = u_b + (lo_fluid ? q(lo[0], lo[1], lo[2]) - bs * b(lo[0], lo[1], lo[2])
+                            : hi_fluid ? q(hi[0], hi[1], hi[2]) - bs * b(hi[0], hi[1], hi[2]) : 0.0);
     });
   }
 }
@@ -293,9 +337,9 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
 // name: gp_ or gp_next_) the cell correction c is taken from gp_ into it: gradient = gp - c.
 SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
                                              double base_scale, const char* gradient, const std::string& potential,
-                                             double source_scale) {
+                                             double source_scale, double boundary_scale) {
   const Grid g = s_.grid();
-  face_velocities(cell, "U_post_", true, &base, base_scale);
+  face_velocities(cell, "U_post_", true, &base, base_scale, boundary_scale);
   const ConstView src = source_.empty() ? ConstView{} : s_[source_].cview();
   const SolveStats st = proj_.project(s_[face_field("U_post_", 0)].view(), s_[face_field("U_post_", 1)].view(),
                                       g.dim == 3 ? s_[face_field("U_post_", 2)].view() : View{}, s_[potential].view(),
@@ -331,18 +375,18 @@ SolveStats NsStepper::project_initial() {
     fill_ghosts(s_[cell_field("alpha")].view(), g, bc_, FieldRole::scalar);
   }
   impose_solid(vel_);
-  const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, cell_field("phi"), 1.0);
+  const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, cell_field("phi"), 1.0, 1.0);
   impose_solid(vel_);
   // The initial pressure: the gradient part of the initial tendency (gravity, advection), so
   // that the first step's predictor already carries it. Without it an implicit viscous solve
   // smooths the unbalanced g near the walls in the first step and leaves a rotational residue
   // (measured: 1e-6 m/s in the still pool, decaying only viscously).
-  face_velocities(vel_, "U_adv_", false);
+  face_velocities(vel_, "U_adv_", false, nullptr, 0.0, 1.0);
   proj_.project(s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
                 g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[cell_field("phi_adv")].view(),
                 source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
   explicit_part(vel_, e1_, "U_adv_");
-  approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0);
+  approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0);  // steady inflow: no tendency
   copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
   return st;
 }
@@ -560,7 +604,7 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
   }
   // (Only the in-plane components of `out` are projected: the swirl has no pressure.)
   const SolveStats st = approximate_projection(out, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
-                                               cell_field("phi__next"), 1.0 / dt);
+                                               cell_field("phi__next"), 1.0 / dt, 1.0 / dt);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
     parallel_for("ns_stage_update", cell_box(g.n), [=](int i, int j, int k) { o(i, j, k) *= dt; });

@@ -168,10 +168,11 @@ class NsStepper {
   void properties(const std::string& alpha_a, const std::string& alpha_b);
   void set_projection_faces();
   void face_velocities(const std::vector<std::string>& cell, const char* prefix, bool pre_too,
-                       const std::vector<std::string>* base = nullptr, double base_scale = 0.0);
+                       const std::vector<std::string>* base, double base_scale, double boundary_scale);
   SolveStats approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
                                     double base_scale, const char* gradient, const std::string& potential,
-                                    double source_scale);
+                                    double source_scale, double boundary_scale);
+  void set_inflow_faces();
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);
   void bcg_advection(double dt);

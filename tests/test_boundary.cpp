@@ -167,7 +167,8 @@ TEST_CASE("core.boundary.inflow_outflow_axis") {
   // inflow: face values are the inflow data
   CHECK(0.5 * (uz(3, -1) + uz(3, 0)) == doctest::Approx(2.0));
   CHECK(0.5 * (ur(3, -1) + ur(3, 0)) == doctest::Approx(0.0));
-  CHECK(0.5 * (q(3, -1) + q(3, 0)) == doctest::Approx(0.25));
+  CHECK(q(3, -1) == 0.25);  // an advected scalar's upwind state: the inflow value in every ghost
+  CHECK(q(3, -2) == 0.25);
   // outflow: zero gradient for everything
   CHECK(uz(3, 5) == uz(3, 4));
   CHECK(uz(3, 6) == uz(3, 3));
