@@ -13,6 +13,7 @@
 #include "core/atomic_file.hpp"
 #include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
+#include "core/profile.hpp"
 #include "core/progress.hpp"
 #include "core/snapshot.hpp"
 
@@ -189,6 +190,10 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   };
 
   StopSignals signals;
+  if (opt.profile) {
+    profile::reset();
+    profile::enabled = true;
+  }
   auto last_checkpoint = std::chrono::steady_clock::now();
   const double t_scale = std::max(1.0, tc.t_end);
 
@@ -263,6 +268,24 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   }
 
   write_checkpoint("checkpoint.h5");
+  if (opt.profile) {
+    profile::enabled = false;
+    const auto entries_p = profile::report();
+    std::ostringstream csv;
+    csv.precision(9);
+    csv << "name,calls,seconds,seconds_per_step\n";
+    for (const auto& e : entries_p)
+      csv << '"' << e.name << "\"," << e.calls << "," << e.seconds << "," << (step > 0 ? e.seconds / double(step) : 0.0) << "\n";
+    write_text_atomic((out / "profile.csv").string(), csv.str());
+    say("profile (inclusive wall time per launch or region, over " + std::to_string(step) + " steps; all in " +
+        (out / "profile.csv").string() + "):");
+    for (std::size_t e = 0; e < entries_p.size() && e < 12; ++e) {
+      char line[200];
+      std::snprintf(line, sizeof line, "  %-34s %8ld calls %10.3f s %9.3f ms/step", entries_p[e].name, entries_p[e].calls,
+                    entries_p[e].seconds, step > 0 ? 1e3 * entries_p[e].seconds / double(step) : 0.0);
+      say(line);
+    }
+  }
   model.write_files(out.string());
   if (t < tc.t_end && step >= tc.max_steps) say("stopped at time.max_steps = " + std::to_string(tc.max_steps) + ", t = " + num(t) + " s");
   const auto results = model.results(t);

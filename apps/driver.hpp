@@ -30,6 +30,7 @@ struct RunOptions {
   std::string restart;      // checkpoint to resume from ("" = start at t = 0)
   long long stop_after = 0; // stop (with a checkpoint) after this many steps of this run; 0 = no
   bool quiet = false;       // no progress output (tests)
+  bool profile = false;     // time every launch and solver region; report at the end, profile.csv
 };
 
 struct RunOutcome {

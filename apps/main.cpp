@@ -1,5 +1,5 @@
 // slurry: the command line.
-//   slurry run SCENE.toml [--out DIR] [--set key=value]... [--threads N] [--restart FILE]
+//   slurry run SCENE.toml [--out DIR] [--set key=value]... [--threads N] [--restart FILE] [--profile]
 //   slurry check SCENE.toml [--set key=value]...     validate, print the resolved scene
 //   slurry info FILE.h5 [--scene]                      what a snapshot or checkpoint holds
 //   slurry keys [MODEL]                                the reference of every scene key
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
 
   std::string scene_file, out_dir, restart, info_file, keys_model;
   std::vector<std::string> sets;
-  bool with_scene = false;
+  bool with_scene = false, profile_run = false;
 
   auto* run = app.add_subcommand("run", "run a scene");
   run->add_option("scene", scene_file, "scene file (TOML)")->required();
@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a scene key, e.g. --set time.t_end=2.0");
   run->add_option("--restart", restart, "resume from a checkpoint file");
   run->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::Range(1, 4096));
+  run->add_flag("--profile", profile_run, "time every parallel launch and solver region; the top entries at the end, all in profile.csv");
 
   auto* check = app.add_subcommand("check", "validate a scene and print it with every default filled in");
   check->add_option("scene", scene_file, "scene file (TOML)")->required();
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
       opt.out_dir = "results/" + stem;
     }
     opt.restart = restart;
+    opt.profile = profile_run;
     const RunOutcome r = run_scene(loaded, opt);
     if (r.code != exit_ok) std::cerr << "slurry: " << r.message << "\n";
     else std::cerr << "slurry: results in " << opt.out_dir << "\n";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -34,14 +35,20 @@ Schema ns_schema() {
   s.choice("ns.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central", "bcg"},
            "advection of the velocity: face reconstruction in two Heun stages (upwind, MUSCL limiters, central), or "
            "bcg: Bell-Colella-Glaz, one stage with time-centred edge states (van Leer slopes, transverse terms)");
-  s.choice("ns.viscous", "crank_nicolson", {"explicit", "backward_euler", "crank_nicolson"},
-           "viscous terms: explicit (limits dt to about h^2 / (8 nu) in 2-D) or implicit through the multigrid");
+  s.choice("ns.viscous", "auto", {"auto", "explicit", "backward_euler", "crank_nicolson"},
+           "viscous terms: explicit (limits dt to about h^2 / (8 nu) in 2-D), implicit through the multigrid, or auto: "
+           "explicit on steps within that limit (no solve), Crank-Nicolson where it would bind; the log says which");
   s.choice("ns.initial", "rest", {"taylor_green", "rest"},
            "initial velocity: the Taylor-Green vortex u = -U0 cos(x/L0) sin(y/L0), v = U0 sin(x/L0) cos(y/L0), or rest");
   s.real("ns.U0", 1.0, "m/s", "Taylor-Green amplitude").positive();
   s.real("ns.L0", 1.0, "m", "Taylor-Green length: the periodic box is 2 pi L0 wide").positive();
   s.real("ns.pressure_tol", 1e-10, "1", "relative residual of the pressure solves").range(1e-15, 1e-2);
   s.real("ns.viscous_tol", 1e-10, "1", "relative residual of the implicit viscous solves").range(1e-15, 1e-2);
+  s.choice("ns.solver_floor", "auto", {"auto", "off"},
+           "auto: the pressure and viscous solves also stop once what they leave is far below the scheme's truncation "
+           "error: an rms divergence of 1e-3 (h/L)^2 U/L (one fluid only: the VOF needs divergence-free faces), an rms "
+           "velocity error of 1e-3 (h/L)^2 U (h the finest spacing, L and U the scene's length and velocity scales); "
+           "off: the relative tolerances alone");
   s.real("ns.steady_tol", 0.0, "1",
          "if > 0, stop once max|u^{n+1} - u^n| / dt < steady_tol U^2 / L (U, L: the scene's velocity and length scales)")
       .non_negative();
@@ -86,7 +93,8 @@ class NsModel final : public Model {
                                                                     : Reconstruction::van_leer;
     const std::string vis = scene.get_string("ns.viscous");
     o.viscous = vis == "explicit" ? ViscousScheme::explicit_euler
-                : vis == "backward_euler" ? ViscousScheme::backward_euler : ViscousScheme::crank_nicolson;
+                : vis == "backward_euler" ? ViscousScheme::backward_euler
+                : vis == "crank_nicolson" ? ViscousScheme::crank_nicolson : ViscousScheme::automatic;
     o.pressure.pcg = true;
     o.pressure.tol = scene.get_real("ns.pressure_tol");
     o.viscous_solver.tol = scene.get_real("ns.viscous_tol");
@@ -143,9 +151,18 @@ class NsModel final : public Model {
     if (centerlines_ && grid_.geometry != Geometry::cartesian2) scene.error("ns.centerlines", "centreline profiles are written for 2-D Cartesian grids");
     g_mag_ = std::sqrt(o.gravity[0] * o.gravity[0] + o.gravity[1] * o.gravity[1] + o.gravity[2] * o.gravity[2]);
     scene.throw_if_errors();
-    opt_ = o;
     U_ref_ = std::max({tg_ ? U0_ : 0.0, wall_speed_, std::sqrt(g_mag_ * L_)});
     if (!(U_ref_ > 0)) U_ref_ = 1.0;
+    if (scene.get_string("ns.solver_floor") == "auto") {
+      double hmin = grid_.h[0];
+      for (int d = 1; d < grid_.dim; ++d) hmin = std::min(hmin, grid_.h[d]);
+      const double truncation = (hmin / L_) * (hmin / L_);
+      // (Not with two fluids: the VOF keeps the liquid's volume to round-off only with face
+      // velocities divergence-free to the relative tolerance; the floor cost it 2e-11 in the dam break.)
+      o.divergence_floor = o.two_fluid ? 0.0 : 1e-3 * truncation * U_ref_ / L_;
+      o.velocity_floor = 1e-3 * truncation * U_ref_;
+    }
+    opt_ = o;
     ns_ = std::make_unique<NsStepper>(store_, bc_, o);
   }
 
@@ -218,15 +235,21 @@ class NsModel final : public Model {
     for (int d = 1; d < grid_.dim; ++d) hmin = std::min(hmin, grid_.h[d]);
     const double dt_scale = cfl_ * hmin / U_ref_;
     if (dt_scale < s.dt && (wall_speed_ > 0 || g_mag_ > 0)) s = {dt_scale, "velocity-scale CFL"};
-    char buf[96];
+    char buf[128];
     if (std::string(s.limit) == "advective CFL" || std::string(s.limit) == "velocity-scale CFL")
       std::snprintf(buf, sizeof buf, "%s %.3g", s.limit, cfl_);
     else std::snprintf(buf, sizeof buf, "%s", s.limit);
+    if (opt_.viscous == ViscousScheme::automatic) {
+      const std::size_t len = std::strlen(buf);
+      std::snprintf(buf + len, sizeof buf - len, ", %s", ns_->viscous_mode(s.dt));
+    }
     return {s.dt, buf};
   }
   void step(double t, double dt) override {
     last_ = ns_->step(dt);
     t_next_ = t + dt;
+    pressure_iterations_ += last_.iterations;
+    if (std::strcmp(ns_->viscous_mode(dt), "explicit viscosity") == 0) ++explicit_viscous_steps_;
     if (!last_.converged) ++unconverged_;
     if (!ns_->last_viscous_stats().converged) ++unconverged_viscous_;
   }
@@ -254,6 +277,8 @@ class NsModel final : public Model {
     r.push_back({"steps", double(steps_), "1"});
     r.push_back({"unconverged_pressure_solves", double(unconverged_), "1"});
     r.push_back({"unconverged_viscous_solves", double(unconverged_viscous_), "1"});
+    r.push_back({"final_pressure_iterations_per_step", steps_ > 0 ? double(pressure_iterations_) / double(steps_) : 0.0, "1"});
+    r.push_back({"explicit_viscosity_steps", double(explicit_viscous_steps_), "1"});
     r.push_back({"steady_residual", residual_, "1"});
     r.push_back({"max_speed", max_speed(), "m/s"});
     taylor_green_results(t, r);
@@ -450,7 +475,7 @@ class NsModel final : public Model {
   double U0_ = 1, L0_ = 1, cfl_ = 0.4, dt_fixed_ = 0, wall_speed_ = 0, L_ = 1, re_ = 0, U_ref_ = 1, g_mag_ = 0;
   double steady_tol_ = 0, residual_ = 1e300, liquid0_ = 0, front_a_ = 0, t_next_ = 0;
   bool tg_ = false, centerlines_ = false;
-  long unconverged_ = 0, unconverged_viscous_ = 0, steps_ = 0;
+  long unconverged_ = 0, unconverged_viscous_ = 0, steps_ = 0, pressure_iterations_ = 0, explicit_viscous_steps_ = 0;
   std::vector<double> liquid_lo_, liquid_hi_;
   std::vector<std::pair<double, double>> front_;
   SolveStats last_;

@@ -21,6 +21,8 @@
 #include <execution>
 #include <iterator>
 
+#include "core/profile.hpp"
+
 namespace slurry {
 
 bool parallel_backend_is_tbb();
@@ -101,8 +103,9 @@ inline constexpr std::ptrdiff_t serial_threshold = 4096;
 
 // f(idx) for idx in [0, n). `name` labels the launch for profilers.
 template <class F>
-void parallel_for(const char* /*name*/, std::ptrdiff_t n, F f) {
+void parallel_for(const char* name, std::ptrdiff_t n, F f) {
   if (n <= 0) return;
+  const profile::Scope scope(name);
   if (n < serial_threshold) {
     for (std::ptrdiff_t i = 0; i < n; ++i) f(i);
     return;
@@ -112,9 +115,10 @@ void parallel_for(const char* /*name*/, std::ptrdiff_t n, F f) {
 
 // f(i, j, k) for every cell of the box; rows in parallel, i innermost.
 template <class F>
-void parallel_for(const char* /*name*/, const Box& b, F f) {
+void parallel_for(const char* name, const Box& b, F f) {
   const int ni = b.hi[0] - b.lo[0], nj = b.hi[1] - b.lo[1], nk = b.hi[2] - b.lo[2];
   if (ni <= 0 || nj <= 0 || nk <= 0) return;
+  const profile::Scope scope(name);
   const int i0 = b.lo[0], i1 = b.hi[0], j0 = b.lo[1], k0 = b.lo[2];
   auto row = [=](std::ptrdiff_t r) {
     const int j = j0 + int(r % nj), k = k0 + int(r / nj);
@@ -163,17 +167,19 @@ T serial_reduce(std::ptrdiff_t n, T init, Op op, F f) {
 // thread count. T must be trivially copyable; op associative up to rounding, which is then fixed.
 // Below the serial threshold the result is the plain left fold, also deterministic.
 template <class T, class Op, class F>
-T parallel_reduce(const char* /*name*/, std::ptrdiff_t n, T init, Op op, F f) {
+T parallel_reduce(const char* name, std::ptrdiff_t n, T init, Op op, F f) {
   if (n <= 0) return init;
+  const profile::Scope scope(name);
   if (n < serial_threshold) return detail::serial_reduce(n, init, op, f);
   return detail::blocked_reduce(n, init, op, f);
 }
 
 // Deterministic reduction over the cells of a box; f(i, j, k) -> T, rows are the unit of work.
 template <class T, class Op, class F>
-T parallel_reduce(const char* /*name*/, const Box& b, T init, Op op, F f) {
+T parallel_reduce(const char* name, const Box& b, T init, Op op, F f) {
   const int ni = b.hi[0] - b.lo[0], nj = b.hi[1] - b.lo[1], nk = b.hi[2] - b.lo[2];
   if (ni <= 0 || nj <= 0 || nk <= 0) return init;
+  const profile::Scope scope(name);
   const int i0 = b.lo[0], i1 = b.hi[0], j0 = b.lo[1], k0 = b.lo[2];
   const std::ptrdiff_t rows = std::ptrdiff_t(nj) * nk;
   auto row = [=](std::ptrdiff_t r) {

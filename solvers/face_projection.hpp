@@ -34,6 +34,8 @@ class FaceProjection {
   // Projects (ux, uy, uz) in place; phi is the initial guess in and the potential out. With a
   // source S (cell field, times source_scale) the result has sum_f A_f U_f = V S instead of 0.
   SolveStats project(View ux, View uy, View uz, View phi, ConstView source = {}, double source_scale = 1.0);
+  // An absolute floor on the residual of later projections (Multigrid::set_absolute_tolerance).
+  void set_absolute_tolerance(double abs_tol) { mg_->set_absolute_tolerance(abs_tol); }
   // max over cells of |sum_f A_f U_f| / V [1/s]: the discrete divergence.
   double max_divergence(ConstView ux, ConstView uy, ConstView uz) const;
 

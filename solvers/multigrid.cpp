@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/profile.hpp"
 #include "kernels/mg_transfer_kernels.hpp"
 #include "kernels/poisson_kernels.hpp"
 #include "solvers/multigrid_levels.hpp"
@@ -289,6 +290,7 @@ void Multigrid::interpolate_solution(int l) {
 }
 
 void Multigrid::solve_coarsest() {
+  const profile::Scope scope("mg: coarsest solve");
   Level& C = *levels_.back();
   const Grid& g = C.grid;
   const ConstView r = C.c("rhs");
@@ -407,6 +409,7 @@ void Multigrid::fine_rhs(ConstView f) {
 // ---- solve -------------------------------------------------------------------------------------
 
 SolveStats Multigrid::solve(View uout, ConstView f) {
+  const profile::Scope scope("mg: solve");
   if (!has_coefficients_) throw std::logic_error("multigrid: set_coefficients before solve");
   SolveStats st;
   Level& L = *levels_[0];
@@ -429,6 +432,8 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
   }
 
   const double bnorm = norm(0, "rhs");
+  // The relative tolerance, or the absolute floor where that is looser.
+  const double tol = bnorm > 0 ? std::max(opt_.tol, opt_.abs_tol / bnorm) : opt_.tol;
   const View u = L.v("u");
   const ConstView uin = uout;
   parallel_for("mg_copy_in", interior(g), [=](int i, int j, int k) { u(i, j, k) = m(i, j, k) * uin(i, j, k); });
@@ -479,7 +484,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
   const auto diverged = [&](double r) { return !std::isfinite(r) || r > 1e8 * std::max(1.0, st.relres_initial); };
 
   if (!opt_.pcg) {
-    while (st.relres > opt_.tol && st.iterations < opt_.max_iterations) {
+    while (st.relres > tol && st.iterations < opt_.max_iterations) {
       cycle(0, opt_.cycle);
       if (singular_) fix_constant(0, "u");
       residual(0);
@@ -525,7 +530,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       precondition();
       parallel_for("pcg_p0", interior(g), [=](int i, int j, int k) { pp(i, j, k) = pz(i, j, k); });
       double rz = dot(0, "pr", "pz");
-      while (st.relres > opt_.tol && st.iterations < opt_.max_iterations) {
+      while (st.relres > tol && st.iterations < opt_.max_iterations) {
         refresh_periodic(0, "pp");
         const ConstView ppc = pp;
         parallel_for("pcg_apply", interior(g), [=](int i, int j, int k) { pq(i, j, k) = poisson::apply(K, diag, ppc, i, j, k); });
@@ -543,7 +548,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
         project("pr");
         st.relres = norm(0, "pr") / bnorm;
           ++st.iterations;
-        if (st.relres <= opt_.tol || diverged(st.relres)) break;
+        if (st.relres <= tol || diverged(st.relres)) break;
         precondition();
         const double rz_new = dot(0, "pr", "pz");
         const double beta = rz_new / rz;
@@ -558,14 +563,14 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       parallel_for("pcg_out", interior(g), [=](int i, int j, int k) { uf(i, j, k) = x(i, j, k); });
       residual(0);
       st.relres = norm(0, "res") / bnorm;
-      if (st.relres <= opt_.tol || breakdown || restart == 2 || st.iterations >= opt_.max_iterations ||
+      if (st.relres <= tol || breakdown || restart == 2 || st.iterations >= opt_.max_iterations ||
           diverged(st.relres))
         break;
       parallel_for("pcg_restart", interior(g), [=](int i, int j, int k) { pr(i, j, k) = res(i, j, k); });
     }
   }
 
-  st.converged = st.relres <= opt_.tol;
+  st.converged = st.relres <= tol;
   if (st.message.empty()) {
     if (st.converged)
       st.message = "converged";
@@ -573,7 +578,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       st.message = "diverged: relative residual " + std::to_string(st.relres);
     else
       st.message = "not converged: relative residual " + std::to_string(st.relres) + " after " +
-                   std::to_string(st.iterations) + " iterations (tolerance " + std::to_string(opt_.tol) + ")";
+                   std::to_string(st.iterations) + " iterations (tolerance " + std::to_string(tol) + ")";
   }
   finish();
   return st;

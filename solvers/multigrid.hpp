@@ -64,6 +64,9 @@ struct MultigridOptions {
   bool pcg = false;                    // conjugate gradients preconditioned by one cycle
   bool fmg = false;                    // full-multigrid initial guess (replaces the given guess)
   double tol = 1e-10;                  // on the relative residual
+  double abs_tol = 0.0;                // and an absolute floor on ||f - A u|| (the volume-weighted
+                                       // L2 norm of the equation's residual per volume): a solve
+                                       // stops at max(tol ||f||, abs_tol)
   int max_iterations = 200;
   bool project_incompatible = true;    // singular problems: project f onto the range, or fail
   long coarsest_cells = 64;            // stop coarsening at or below this many cells
@@ -94,6 +97,8 @@ class Multigrid {
 
   // Solves with `u` as the initial guess (interior cells; ghosts untouched) for right-hand side f.
   SolveStats solve(View u, ConstView f);
+  // The absolute floor of later solves (MultigridOptions::abs_tol), e.g. per time step.
+  void set_absolute_tolerance(double abs_tol) { opt_.abs_tol = abs_tol; }
 
   // z = B r: one cycle from zero on A z = r (r an integrated residual, as the system's rows),
   // the preconditioner of MG-PCG when options().pcg. Exposed to test its symmetry.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/profile.hpp"
 #include "kernels/mg_transfer_kernels.hpp"
 #include "kernels/poisson_kernels.hpp"
 #include "solvers/multigrid_levels.hpp"
@@ -44,6 +45,7 @@ void Multigrid::build_levels() {
 // ---- coefficients ------------------------------------------------------------------------------
 
 void Multigrid::set_coefficients(ConstView a, ConstView bx, ConstView by, ConstView bz, ConstView mask) {
+  const profile::Scope scope("mg: set coefficients");
   Level& L = *levels_[0];
   const Grid g = L.grid;
   const View m = L.v("mask"), Va = L.v("Va");
@@ -86,6 +88,7 @@ void Multigrid::set_coefficients(ConstView a, ConstView bx, ConstView by, ConstV
 // allocating. Entries are emitted in one fixed order, so the k-th emitted value always lands in
 // the same slot (neighbours are structural: emitted even where their coefficient is 0).
 void Multigrid::factorise_coarsest() {
+  const profile::Scope scope("mg: coarsest factorisation");
   Level& C = *levels_.back();
   const Grid& cg = C.grid;
   const ConstView cm = C.c("mask");

@@ -54,6 +54,7 @@ void NsStepper::bcg_advection(double dt) {
     });
   }
   // The source of the phase's projection holds for these face velocities too (S at t^{n+1/2}).
+  proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_);
   proj_.project(s_[face_field("U_pre_", 0)].view(), s_[face_field("U_pre_", 1)].view(),
                 g.dim == 3 ? s_[face_field("U_pre_", 2)].view() : View{}, s_[cell_field("phi_adv__next")].view(),
                 source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
@@ -87,10 +88,10 @@ SolveStats NsStepper::step_bcg(double dt) {
   copy_field(cell_field("phi_adv"), cell_field("phi_adv__next"));
   explicit_part(vel_, e1_, "U_adv_", false);
   implicit_operator_at_old(vel_);
-  if (!lold_.empty()) {
+  if (!lold_.empty() && theta_step_ == 0.5) {
     const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{};
     const bool variable = variable_;
-    const double rho0 = opt_.rho, w = 1.0 / (1.0 - theta_);
+    const double rho0 = opt_.rho, w = 1.0 / (1.0 - theta_step_);
     for (int c = 0; c < nc_; ++c) {
       const View f = s_[e1_[std::size_t(c)]].view();
       const ConstView lo = s_[lold_[std::size_t(c)]].view();

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/parallel.hpp"
+#include "core/profile.hpp"
 #include "kernels/mixture.hpp"
 #include "kernels/hoop_terms.hpp"
 #include "kernels/viscous_kernels.hpp"
@@ -57,6 +58,21 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   nc_ = g.dim + (opt_.swirl ? 1 : 0);
   variable_ = opt_.two_fluid;
   theta_ = opt_.viscous == ViscousScheme::explicit_euler ? 0.0 : opt_.viscous == ViscousScheme::backward_euler ? 1.0 : 0.5;
+  theta_step_ = theta_;
+  {
+    double inv_h2 = 0;
+    for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);
+    double nu = opt_.mu / opt_.rho;
+    if (variable_) nu = std::max(nu, opt_.mu_air / opt_.rho_air);
+    const double hoop = g.axisymmetric() ? 1.0 / (g.centre(0, 0) * g.centre(0, 0)) : 0.0;
+    // Heun's method is stable for dt * (largest diffusion eigenvalue) <= 2; half of that.
+    explicit_viscous_dt_ = 1.0 / (nu * (4.0 * inv_h2 + hoop));
+    double V = 0;
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) V += g.cell_volume(i, j, k);
+    sqrt_volume_ = std::sqrt(V);
+  }
   const char* names[3] = {"u", "v", "w"};
   for (int c = 0; c < nc_; ++c) {
     const std::string n = field(names[c]);
@@ -67,7 +83,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     e1_.push_back(n + "__E1");
     e2_.push_back(n + "__E2");
     for (const auto* v : {&star_, &next_, &e1_, &e2_}) s_.add(v->back(), "m/s");
-    if (theta_ == 0.5) {
+    if (theta_ == 0.5) {  // Crank-Nicolson, or the automatic scheme's implicit steps
       lold_.push_back(n + "__Lold");
       s_.add(lold_.back(), "Pa/m");
     }
@@ -375,6 +391,7 @@ SolveStats NsStepper::project_initial() {
     fill_ghosts(s_[cell_field("alpha")].view(), g, bc_, FieldRole::scalar);
   }
   impose_solid(vel_);
+  proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_);
   const SolveStats st = approximate_projection(vel_, vel_, 1.0, nullptr, cell_field("phi"), 1.0, 1.0);
   impose_solid(vel_);
   // The initial pressure: the gradient part of the initial tendency (gravity, advection), so
@@ -382,6 +399,7 @@ SolveStats NsStepper::project_initial() {
   // smooths the unbalanced g near the walls in the first step and leaves a rotational residue
   // (measured: 1e-6 m/s in the still pool, decaying only viscously).
   face_velocities(vel_, "U_adv_", false, nullptr, 0.0, 1.0);
+  proj_.set_absolute_tolerance(0.0);  // the initial pressure to the relative tolerance
   proj_.project(s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
                 g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[cell_field("phi_adv")].view(),
                 source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
@@ -413,22 +431,19 @@ StableDt NsStepper::stable_dt(double cfl) const {
                                        g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, 0.4);
     if (vof < out.dt) out = {vof, "VOF sweep fraction 0.4"};
   }
-  if (theta_ == 0.0) {
-    double inv_h2 = 0;
-    for (int d = 0; d < g.dim; ++d) inv_h2 += 1.0 / (g.h[d] * g.h[d]);
-    double nu = opt_.mu / opt_.rho;
-    if (variable_) nu = std::max(nu, opt_.mu_air / opt_.rho_air);
-    double hoop = 0.0;
-    if (g.axisymmetric()) hoop = 1.0 / (g.centre(0, 0) * g.centre(0, 0));
-    // Heun's method is stable for dt * (largest diffusion eigenvalue) <= 2; half of that.
-    const double visc = 1.0 / (nu * (4.0 * inv_h2 + hoop));
-    if (visc < out.dt) out = {visc, "explicit viscosity"};
-  }
+  if (opt_.viscous == ViscousScheme::explicit_euler && explicit_viscous_dt_ < out.dt) out = {explicit_viscous_dt_, "explicit viscosity"};
   return out;
+}
+
+const char* NsStepper::viscous_mode(double dt) const {
+  if (opt_.viscous == ViscousScheme::explicit_euler) return "explicit viscosity";
+  if (opt_.viscous == ViscousScheme::automatic && dt <= explicit_viscous_dt_) return "explicit viscosity";
+  return theta_ == 1.0 ? "backward Euler viscosity" : "Crank-Nicolson viscosity";
 }
 
 void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out,
                               const std::string& faces_prefix, bool advection) {
+  const profile::Scope scope("ns: explicit part");
   const Grid g = s_.grid();
   for (int c = 0; c < nc_; ++c) fill_ghosts(s_[in[std::size_t(c)]].view(), g, bc_, role(c));
   const std::string fp = faces_prefix;
@@ -440,7 +455,7 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
   for (int c = 0; c < std::min(nc_, 3); ++c) uc[c] = s_[in[std::size_t(c)]].view();
   const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{}, muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
-  const bool variable = variable_, explicit_visc = theta_ == 0.0, masks = has_solid_;
+  const bool variable = variable_, explicit_visc = theta_step_ == 0.0, masks = has_solid_;
   const double rho0 = opt_.rho, mu0 = opt_.mu;
   const std::array<double, 3> grav = opt_.gravity;
   for (int c = 0; c < nc_; ++c) {
@@ -494,14 +509,14 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
 
 // (1 - theta) L(u^n) for Crank-Nicolson, per component [Pa/m].
 void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
-  if (lold_.empty()) return;
+  if (lold_.empty() || theta_step_ != 0.5) return;
   const Grid g = s_.grid();
   viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
                      g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
   const ConstView muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
   const ConstView m = fluid();
   const bool variable = variable_;
-  const double mu0 = opt_.mu, w = 1.0 - theta_;
+  const double mu0 = opt_.mu, w = 1.0 - theta_step_;
   for (int c = 0; c < nc_; ++c) {
     fill_ghosts(s_[un[std::size_t(c)]].view(), g, bc_, role(c));
     const ConstView q = s_[un[std::size_t(c)]].view();
@@ -516,6 +531,7 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
 }
 
 void NsStepper::predict(const std::vector<std::string>& out, bool corrector, double dt) {
+  const profile::Scope scope("ns: predict (viscous solves)");
   const Grid g = s_.grid();
   const ConstView rho = variable_ ? s_[cell_field("rho")].cview() : ConstView{};
   const bool variable = variable_;
@@ -524,7 +540,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
   const bool masks = has_solid_;
   viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
                      g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
-  if (theta_ > 0 && (variable_ || dt != last_setup_dt_)) {
+  if (theta_step_ > 0 && (variable_ || dt != last_setup_dt_)) {
     // a = rho / (theta dt) + kappa mu / r^2 (+ the half-cell wall term beside solids); b = mu.
     Implicit& im = *implicit_;
     for (int d = 0; d < g.dim; ++d) {
@@ -539,7 +555,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
       });
     }
     const ConstView muc = variable_ ? s_[cell_field("mu")].cview() : ConstView{};
-    const double mu0 = opt_.mu, th = theta_;
+    const double mu0 = opt_.mu, th = theta_step_;
     for (int c = 0; c < nc_; ++c) {
       const View a = im.work["a"].view();
       const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
@@ -559,7 +575,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
   for (int c = 0; c < nc_; ++c) {
     const ConstView un = s_[vel_[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
     const View o = s_[out[std::size_t(c)]].view();
-    if (theta_ == 0.0) {
+    if (theta_step_ == 0.0) {
       parallel_for("ns_predict_explicit", cell_box(g.n), [=](int i, int j, int k) {
         o(i, j, k) = un(i, j, k) + dt * (corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k));
       });
@@ -569,7 +585,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
     Implicit& im = *implicit_;
     const View f = im.work["rhs"].view();
     const ConstView lo = lold_.empty() ? ConstView{} : s_[lold_[std::size_t(c)]].cview();
-    const double th = theta_;
+    const double th = theta_step_;
     const bool swirl = c >= g.dim;
     const double om = omega_;
     parallel_for("ns_visc_rhs", cell_box(g.n), [=](int i, int j, int k) {
@@ -581,6 +597,9 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
       f(i, j, k) = rhs / th + wall;
       o(i, j, k) = un(i, j, k);
     });
+    // A velocity error du leaves a residual of about a du = rho du / (theta dt).
+    const double rho_min = variable_ ? std::min(opt_.rho, opt_.rho_air) : opt_.rho;
+    im.mg[std::size_t(c)]->set_absolute_tolerance(opt_.velocity_floor * rho_min / (th * dt) * sqrt_volume_);
     SolveStats st = im.mg[std::size_t(c)]->solve(o, im.work["rhs"].view());
     if (!st.converged || st.relres > visc_stats_.relres) {
       const bool ok = visc_stats_.converged && st.converged;
@@ -591,6 +610,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
 }
 
 SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bool last) {
+  const profile::Scope scope("ns: project (pressure solve)");
   const Grid g = s_.grid();
   const ConstView m = fluid();
   const bool masks = has_solid_;
@@ -602,6 +622,7 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
       o(i, j, k) = (masks && m(i, j, k) < 0.5) ? 0.0 : o(i, j, k) / dt;
     });
   }
+  proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_ / dt);
   // (Only the in-plane components of `out` are projected: the swirl has no pressure.)
   const SolveStats st = approximate_projection(out, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
                                                cell_field("phi__next"), 1.0 / dt, 1.0 / dt);
@@ -619,7 +640,9 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
 }
 
 SolveStats NsStepper::step(double dt) {
+  const profile::Scope scope("ns: step");
   const Grid g = s_.grid();
+  theta_step_ = opt_.viscous == ViscousScheme::automatic && dt <= explicit_viscous_dt_ ? 0.0 : theta_;
   if (!beta_external_.empty()) set_projection_faces();
   // The projections iterate on the candidate potentials, starting from the current ones.
   copy_field(cell_field("phi"), cell_field("phi__next"));
@@ -627,6 +650,7 @@ SolveStats NsStepper::step(double dt) {
   // last step's final projection (or by project_initial); each stage's projection leaves those
   // of its result, so a step costs two Poisson solves, not four.
   if (variable_) {
+    const profile::Scope vof_scope("ns: VOF and mixture");
     const std::string& a = cell_field("alpha");
     vof_->advance(a, cell_field("alpha__next"), s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
                   g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, dt);

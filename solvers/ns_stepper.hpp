@@ -57,7 +57,9 @@
 
 namespace slurry {
 
-enum class ViscousScheme { explicit_euler, backward_euler, crank_nicolson };
+// automatic: explicit on a step whose dt is within the explicit limit (it then costs no solve),
+// Crank-Nicolson on one where that limit would bind (the step is not shortened for viscosity).
+enum class ViscousScheme { explicit_euler, backward_euler, crank_nicolson, automatic };
 
 struct NsOptions {
   // The phase's field prefix ("us_", "uf_", or "" for a single fluid): every field the stepper
@@ -77,6 +79,12 @@ struct NsOptions {
   ViscousScheme viscous = ViscousScheme::explicit_euler;
   VofOptions vof;
   MultigridOptions pressure;                         // the projections' solver
+  // Absolute floors of the solves, so that a nearly steady flow does not iterate on nothing: a
+  // projection stops once the rms divergence it leaves in the face velocities is below
+  // divergence_floor [1/s], an implicit viscous solve once its rms velocity error is below
+  // velocity_floor [m/s] (whatever the relative residual then is). 0: off.
+  double divergence_floor = 0.0;
+  double velocity_floor = 0.0;
   MultigridOptions viscous_solver;                   // the implicit viscous solves
 };
 
@@ -156,6 +164,10 @@ class NsStepper {
   // face velocity (face n, in the ghost layer) is rebuilt from face 0.
   void restored(long steps);
   int components() const { return nc_; }
+  // The explicit viscous time-step limit [s] (Heun: half its stability bound), and how a step of
+  // dt treats viscosity: "explicit viscosity", "Crank-Nicolson viscosity", "backward Euler viscosity".
+  double explicit_viscous_dt() const { return explicit_viscous_dt_; }
+  const char* viscous_mode(double dt) const;
   // The velocity component names (prefix + u, v, w) and the work buffers of the two stages.
   const std::vector<std::string>& velocity() const { return vel_; }
 
@@ -187,7 +199,10 @@ class NsStepper {
   BoundarySet bc_;
   NsOptions opt_;
   int nc_ = 2;
-  double theta_ = 0.0;
+  double theta_ = 0.0;          // of the implicit steps (0: explicit only)
+  double theta_step_ = 0.0;     // of this step: 0 on an explicit step of the automatic scheme
+  double explicit_viscous_dt_ = 0.0;
+  double sqrt_volume_ = 1.0;  // sqrt of the domain's volume: rms -> the solvers' L2 norms
   bool variable_ = false, has_solid_ = false;
   double omega_ = 0.0;
   std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;

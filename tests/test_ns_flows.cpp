@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/driver.hpp"
+#include "core/snapshot.hpp"
 #include "scene_helpers.hpp"
 
 using namespace slurry;
@@ -158,4 +159,52 @@ TEST_CASE("ns.dam_break_martin_moyce") {
     ++compared;
   }
   CHECK(compared >= 5);
+}
+
+TEST_CASE("ns.cheap_steps_keep_the_answer") {
+  // The cavity at Re 100 on 64^2 to its steady state with the automatic viscosity (implicit on
+  // every step here: the CFL step is 4 times the explicit limit) and the solvers' absolute
+  // floors, against Crank-Nicolson with the relative tolerances alone: the same answer far inside
+  // the scheme's own error (0.004 / 0.0085 from Ghia), with fewer pressure iterations.
+  const Run cheap = run_scene_file("cavity.toml", {"ns.Re=100", "grid.n=[64,64]", "ns.viscous=auto", "ns.solver_floor=auto"}, "cheap");
+  const Run tight = run_scene_file("cavity.toml", {"ns.Re=100", "grid.n=[64,64]", "ns.viscous=crank_nicolson", "ns.solver_floor=off"}, "tight");
+  REQUIRE(cheap.outcome.code == exit_ok);
+  REQUIRE(tight.outcome.code == exit_ok);
+  const double du = std::fabs(cheap.results.at("ghia_u_error_max") - tight.results.at("ghia_u_error_max"));
+  const double dv = std::fabs(cheap.results.at("ghia_v_error_max") - tight.results.at("ghia_v_error_max"));
+  MESSAGE("Ghia deviation, cheap: u " << cheap.results.at("ghia_u_error_max") << ", v " << cheap.results.at("ghia_v_error_max")
+                                      << "; tight: u " << tight.results.at("ghia_u_error_max") << ", v "
+                                      << tight.results.at("ghia_v_error_max") << "; pressure iterations per step "
+                                      << cheap.results.at("final_pressure_iterations_per_step") << " against "
+                                      << tight.results.at("final_pressure_iterations_per_step"));
+  CHECK(du < 2e-4);
+  CHECK(dv < 2e-4);
+  CHECK(cheap.results.at("explicit_viscosity_steps") == 0);
+  CHECK(cheap.results.at("final_pressure_iterations_per_step") < 0.5 * tight.results.at("final_pressure_iterations_per_step"));
+
+  // At Re 400 on 32^2 the CFL step is within the explicit limit: auto takes every step
+  // explicitly, and the steady field is Crank-Nicolson's to far below the grid's error.
+  const std::vector<std::string> re400 = {"ns.Re=400", "grid.n=[32,32]", "ns.steady_tol=1e-6"};
+  auto with = [&](std::vector<std::string> extra) {
+    auto v = re400;
+    v.insert(v.end(), extra.begin(), extra.end());
+    return v;
+  };
+  const Run ex = run_scene_file("cavity.toml", with({"ns.viscous=auto"}), "re400_auto");
+  const Run cn = run_scene_file("cavity.toml", with({"ns.viscous=crank_nicolson", "ns.solver_floor=off"}), "re400_cn");
+  REQUIRE(ex.outcome.code == exit_ok);
+  REQUIRE(cn.outcome.code == exit_ok);
+  CHECK(ex.results.at("explicit_viscosity_steps") == ex.results.at("steps"));
+  const Snapshot a = read_snapshot((ex.dir / "checkpoint.h5").string()), b = read_snapshot((cn.dir / "checkpoint.h5").string());
+  double diff = 0;
+  for (const char* f : {"u", "v"})
+    for (std::size_t c = 0; c < a.fields.at(f).values.size(); ++c)
+      diff = std::max(diff, std::fabs(a.fields.at(f).values[c] - b.fields.at(f).values[c]));
+  MESSAGE("Re 400, 32^2: max |u_auto - u_CN| = " << diff << " m/s after " << ex.results.at("steps") << " explicit steps");
+  CHECK(diff < 1e-4);
+  // Where the explicit limit binds (Couette with a fixed dt 25 times past it), auto is implicit.
+  const Run couette = run_scene_file("couette.toml", {"ns.viscous=auto"}, "couette_auto");
+  REQUIRE(couette.outcome.code == exit_ok);
+  CHECK(couette.results.at("explicit_viscosity_steps") == 0);
+  CHECK(couette.results.at("couette_error_max") < 1e-3);
 }
