@@ -132,18 +132,18 @@ int main(int argc, char** argv) {
     std::cout << l << std::endl;
   };
   const std::string scratch = csv + ".runs";
-  std::map<int, double> t_steady;  // van Leer's end time per grid: the peer's end time
+  std::map<int, double> t_steady;  // the first scheme's end time per grid: the peer's end time
   for (const auto& g : grids) {
     const int n = std::stoi(g);
     for (const auto& s : schemes) {
       const Row r = run_slurry(n, re, s, steady_tol, scratch);
-      if (s == "van_leer") t_steady[n] = r.t_end;
+      if (!t_steady.count(n)) t_steady[n] = r.t_end;
       emit(r, threads);
     }
   }
   for (const auto& g : fine) {
     const int n = std::stoi(g);
-    const Row r = run_slurry(n, re, "van_leer", steady_tol, scratch);
+    const Row r = run_slurry(n, re, schemes.front(), steady_tol, scratch);
     t_steady[n] = r.t_end;
     emit(r, threads);
   }

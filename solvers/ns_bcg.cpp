@@ -62,19 +62,29 @@ void NsStepper::bcg_advection(double dt) {
   // Every component upwinded by the projected face velocities, in flux form.
   const ConstView ux = s_[face_field("U_pre_", 0)].view(), uy = s_[face_field("U_pre_", 1)].view();
   const ConstView uz = g.dim == 3 ? s_[face_field("U_pre_", 2)].cview() : ConstView{};
+  // The flux U q_f of each face once (into U_post_, free until the stage's projection), then
+  // each cell's net outflow of them.
   for (int c = 0; c < nc_; ++c) {
     const bcg::EdgeState es{g, s_[vel_[std::size_t(c)]].view(), s_[e1_[std::size_t(c)]].view(), {vel[0], vel[1], vel[2]}, dt, opt_.advection};
+    View F[3] = {};
+    for (int d = 0; d < g.dim; ++d) {
+      F[d] = s_[face_field("U_post_", d)].view();
+      const View Fd = F[d];
+      const ConstView Ud = d == 0 ? ux : d == 1 ? uy : uz;
+      parallel_for("bcg_face_flux", face_box(g.n, d), [=](int i, int j, int k) {
+        const double U = Ud(i, j, k);
+        Fd(i, j, k) = U == 0.0 ? 0.0 : U * es.upwind(d, i, j, k, U);
+      });
+    }
     const View o = s_[e2_[std::size_t(c)]].view();
+    const ConstView Fx = F[0], Fy = F[1], Fz = F[2];
     parallel_for("bcg_advective_term", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { o(i, j, k) = 0.0; return; }
-      const ConstView U[3] = {ux, uy, uz};
+      const ConstView Fl[3] = {Fx, Fy, Fz};
       double net = 0.0;
       for (int d = 0; d < g.dim; ++d) {
         const int di = d == 0, dj = d == 1, dk = d == 2;
-        const double Ulo = U[d](i, j, k), Uhi = U[d](i + di, j + dj, k + dk);
-        const double flo = Ulo == 0.0 ? 0.0 : Ulo * es.upwind(d, i, j, k, Ulo);
-        const double fhi = Uhi == 0.0 ? 0.0 : Uhi * es.upwind(d, i + di, j + dj, k + dk, Uhi);
-        net += g.face_area(d, i + di, j + dj, k + dk) * fhi - g.face_area(d, i, j, k) * flo;
+        net += g.face_area(d, i + di, j + dj, k + dk) * Fl[d](i + di, j + dj, k + dk) - g.face_area(d, i, j, k) * Fl[d](i, j, k);
       }
       o(i, j, k) = -net / g.cell_volume(i, j, k);
     });
@@ -102,8 +112,9 @@ SolveStats NsStepper::step_bcg(double dt) {
   }
   // 2-3. Face velocities at t^{n+1/2} and the advective terms.
   bcg_advection(dt);
-  // E = the forcing without its implicit viscous part, plus advection.
-  explicit_part(vel_, e1_, "U_adv_", false);
+  // E = the forcing without its implicit viscous part, plus advection (the forcing as it is when
+  // no Crank-Nicolson half was added to it).
+  if (!lold_.empty() && theta_step_ == 0.5) explicit_part(vel_, e1_, "U_adv_", false);
   for (int c = 0; c < nc_; ++c) {
     const View e = s_[e1_[std::size_t(c)]].view();
     const ConstView a = s_[e2_[std::size_t(c)]].view();
