@@ -375,12 +375,12 @@ void Multigrid::remove_integrated_mean(int l, const std::string& field) {
   });
 }
 
-// Shift a cell field (a value per cell, not integrated) to zero volume-weighted mean.
-void Multigrid::fix_constant(int l, const std::string& field) {
-  Level& L = *levels_[std::size_t(l)];
+// The volume-weighted mean of a cell field over the unmasked cells.
+double Multigrid::volume_mean(int l, const std::string& field) const {
+  const Level& L = *levels_[std::size_t(l)];
   const Grid g = L.grid;
   const ConstView m = L.c("mask");
-  const View x = L.s[field].view();
+  const ConstView x = L.s[field].view();
   struct Acc { double xv, v; };
   const Acc acc = parallel_reduce(
       "mg_mean", interior(g), Acc{0, 0}, [](Acc a, Acc b) { return Acc{a.xv + b.xv, a.v + b.v}; },
@@ -388,7 +388,16 @@ void Multigrid::fix_constant(int l, const std::string& field) {
         const double V = m(i, j, k) * g.cell_volume(i, j, k);
         return Acc{V * x(i, j, k), V};
       });
-  const double mean = acc.v > 0 ? acc.xv / acc.v : 0.0;
+  return acc.v > 0 ? acc.xv / acc.v : 0.0;
+}
+
+// Shift a cell field (a value per cell, not integrated) to zero volume-weighted mean.
+void Multigrid::fix_constant(int l, const std::string& field) {
+  Level& L = *levels_[std::size_t(l)];
+  const Grid g = L.grid;
+  const ConstView m = L.c("mask");
+  const View x = L.s[field].view();
+  const double mean = volume_mean(l, field);
   parallel_for("mg_shift", interior(g), [=](int i, int j, int k) { x(i, j, k) = m(i, j, k) * (x(i, j, k) - mean); });
 }
 
@@ -513,11 +522,12 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
       });
       cycle(0, opt_.cycle);
       const ConstView u1 = L.c("u");
-      parallel_for("pcg_prec_out", interior(g), [=](int i, int j, int k) { pz(i, j, k) = u1(i, j, k); });
       // Singular problems: z's constant part (the pinned coarse unknown puts an arbitrary one
       // there) is invisible to A but not to round-off: it made p.Ap come out -0 at a 1000:1
-      // density jump. Removing it changes nothing in exact arithmetic (r has zero mean).
-      if (singular_) fix_constant(0, "pz");
+      // density jump. Removing it (its volume-weighted mean, in the copy out) changes nothing in
+      // exact arithmetic (r has zero mean).
+      const double shift = singular_ ? volume_mean(0, "u") : 0.0;
+      parallel_for("pcg_prec_out", interior(g), [=](int i, int j, int k) { pz(i, j, k) = m(i, j, k) * (u1(i, j, k) - shift); });
     };
     auto project = [&](const char* field) {
       if (singular_) remove_integrated_mean(0, field);

@@ -126,6 +126,7 @@ class Multigrid {
   void ensure_workspace();
   void coarsen_coefficients(int l);
   void factorise_coarsest();
+  double volume_mean(int l, const std::string& field) const;
   void finish_level(int l);
   void cycle(int l, Cycle type);
   void smooth(int l, int sweeps, bool reverse);
