@@ -185,6 +185,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   }
 
   if (opt.restart.empty()) write_output();
+  const long long first_step = step;
   auto output_time = [&](int index) {
     return oc.interval > 0 ? std::min(index * oc.interval, tc.t_end) : tc.t_end;
   };
@@ -252,7 +253,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
                               " at step " + std::to_string(step) + ", t = " + num(t) + " s; resume with --restart " +
                               (out / "checkpoint.h5").string();
       say(why);
-      return {exit_interrupted, step, t, why};
+      return {exit_interrupted, step, t, why, first_step};
     }
     std::string why_done;
     if (model.finished(why_done)) {
@@ -300,7 +301,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     write_text_atomic((out / "summary.csv").string(), csv.str());
   }
   if (log) progress.finish(step, t);
-  return {exit_ok, step, t, ""};
+  return {exit_ok, step, t, "", first_step};
 }
 
 }  // namespace slurry

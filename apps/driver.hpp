@@ -38,6 +38,7 @@ struct RunOutcome {
   long long step = 0;
   double t = 0.0;
   std::string message;      // the one-line reason when code != 0
+  long long first_step = 0; // the step this run started from (a restart's checkpoint step)
 };
 
 RunOutcome run_scene(LoadedScene& loaded, const RunOptions& options);

@@ -77,6 +77,7 @@ TEST_CASE("drag.exchange_edge_cases") {
   CHECK(a.uf == 2.0);
   a = drag::exchange(1.0, 2.0, 1.0, 1.0, 5.0, 0.0);
   CHECK(a.us == 1.0);
+  CHECK(a.uf == 2.0);
   // A phase of no mass takes the other's velocity at once, and the other is not disturbed.
   a = drag::exchange(1.0, 2.0, 0.0, 1000.0, 5.0, 1e-3);
   CHECK(a.us == 2.0);

@@ -18,7 +18,7 @@ TEST_CASE("kernels.mixture_law") {
   CHECK(mixture::property(1.0, 1700.0, 1.2) == 1700.0);
   CHECK(mixture::property(0.0, 1700.0, 1.2) == 1.2);
   CHECK(mixture::property(0.25, 1700.0, 1.2) == doctest::Approx(0.25 * 1700 + 0.75 * 1.2).epsilon(1e-15));
-  CHECK(mixture::property(1.0 + 1e-16, 1700.0, 1.2) == 1700.0);  // clamped
+  CHECK(mixture::property(1.001, 1700.0, 1.2) == 1700.0);  // clamped (1701.7 without)
   CHECK(mixture::property(-1e-3, 0.02, 1.8e-5) == 1.8e-5);
   // The face: 1 / (mean density); hydrostatic balance across a jump needs exactly that.
   CHECK(mixture::face_beta(1000.0, 1.2) == doctest::Approx(1.0 / 500.6).epsilon(1e-15));
@@ -99,6 +99,20 @@ TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
     CHECK(es.at(0, 4, 4, 0, false) == doctest::Approx(exact).epsilon(1e-13));  // from the high cell
     CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
   }
+  // Where the two sides differ (a kink at the face), the upwind state is the side the velocity
+  // comes from.
+  for (int j = -2; j < 10; ++j)
+    for (int i = -2; i < 10; ++i) q(i, j) = i < 4 ? 1.0 + 0.1 * i : 5.0 - 0.3 * i;
+  {
+    const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::minmod};
+    const double from_lo = es.at(0, 3, 4, 0, true), from_hi = es.at(0, 4, 4, 0, false);
+    CHECK(from_lo != doctest::Approx(from_hi));
+    CHECK(es.upwind(0, 4, 4, 0, +0.5) == from_lo);
+    CHECK(es.upwind(0, 4, 4, 0, -0.5) == from_hi);
+    CHECK(es.upwind(0, 4, 4, 0, 0.0) == doctest::Approx(0.5 * (from_lo + from_hi)));
+  }
+  for (int j = -2; j < 10; ++j)
+    for (int i = -2; i < 10; ++i) q(i, j) = 1.0 + 2.0 * g.centre(0, i) - 3.0 * g.centre(1, j);
   // A forcing f adds f dt / 2.
   for (double& x : s["f"].storage()) x = 4.0;
   const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::van_leer};

@@ -179,6 +179,15 @@ TEST_CASE("ns.cheap_steps_keep_the_answer") {
                                       << tight.results.at("final_pressure_iterations_per_step"));
   CHECK(du < 2e-4);
   CHECK(dv < 2e-4);
+  {
+    const Snapshot a = read_snapshot((cheap.dir / "checkpoint.h5").string()), b = read_snapshot((tight.dir / "checkpoint.h5").string());
+    double diff = 0;
+    for (const char* f : {"u", "v"})
+      for (std::size_t c = 0; c < a.fields.at(f).values.size(); ++c)
+        diff = std::max(diff, std::fabs(a.fields.at(f).values[c] - b.fields.at(f).values[c]));
+    MESSAGE("Re 100, 64^2: max |u_cheap - u_tight| = " << diff << " m/s");
+    CHECK(diff < 2e-4);
+  }
   CHECK(cheap.results.at("explicit_viscosity_steps") == 0);
   CHECK(cheap.results.at("final_pressure_iterations_per_step") < 0.5 * tight.results.at("final_pressure_iterations_per_step"));
 

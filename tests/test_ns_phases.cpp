@@ -7,9 +7,11 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -155,6 +157,12 @@ TEST_CASE("ns.step_changes_no_state_before_commit") {
         for (int j = 0; j < 24; ++j)
           for (int i = 0; i < 24; ++i) al(i, j) = g.centre(1, j) < 0.4 + 0.2 * g.centre(0, i) ? 1.0 : 0.0;
       }
+      // The time level is what a restart needs, named here independently of the stepper's list.
+      std::vector<std::string> expected = {"u", "v", "gp_x", "gp_y", "p", "phi", "U_adv_x", "U_adv_y"};
+      if (two) expected.push_back("alpha");
+      if (bcg) expected.push_back("phi_adv");
+      for (const auto& f : expected) CHECK(std::find(ns.state().begin(), ns.state().end(), f) != ns.state().end());
+      CHECK(ns.state().size() == expected.size());
       ns.project_initial();
       run_steps(ns, 3, 2e-3);
       std::map<std::string, std::vector<double>> before;
@@ -352,6 +360,7 @@ TEST_CASE("ns.restart_ends_bit_for_bit") {
     REQUIRE(part.outcome.step == (full.outcome.step / 2 | 1));
     const test::Ran rest = test::run_file(file, c.sets, (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
     REQUIRE(rest.outcome.code == exit_ok);
+    CHECK(rest.outcome.first_step == part.outcome.step);  // it did resume, not start again
     CHECK(rest.outcome.step == full.outcome.step);
     CHECK(rest.outcome.t == full.outcome.t);
     const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
@@ -397,14 +406,21 @@ TEST_CASE("ns.sigkill_then_restart_ends_bit_for_bit") {
   kill(pid, SIGKILL);
   const int killed = wait_exit(pid);
   REQUIRE(fs::exists(ckpt));
-  if (killed == 0) MESSAGE("the run finished before the signal: its restart below resumes a finished run");
-  else CHECK(killed == -SIGKILL);
+  REQUIRE(killed == -SIGKILL);  // the delay is at most 0.6 of the uninterrupted run
   const Snapshot at_kill = read_snapshot(ckpt.string());   // complete and readable
   MESSAGE("resuming from step " << at_kill.meta.step << ", t = " << at_kill.meta.time << " s");
+  REQUIRE(at_kill.meta.step > 0);
+  // A run that started again from t = 0 would end the same: that it resumed shows in the first
+  // snapshot, which a fresh start rewrites (a new file: every file is renamed into place).
+  struct stat before {}, after {};
+  REQUIRE(stat((kill_dir / "snapshot_000000.h5").c_str(), &before) == 0);
   REQUIRE(wait_exit(spawn_slurry(args(kill_dir.string(), ckpt.string()))) == 0);
+  REQUIRE(stat((kill_dir / "snapshot_000000.h5").c_str(), &after) == 0);
+  CHECK(before.st_ino == after.st_ino);
 
   const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
   const Snapshot b = read_snapshot(ckpt.string());
+  CHECK(at_kill.meta.step < a.meta.step);
   CHECK(a.meta.step == b.meta.step);
   CHECK(a.meta.time == b.meta.time);
   REQUIRE(a.fields.size() == b.fields.size());

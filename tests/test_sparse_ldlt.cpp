@@ -95,7 +95,8 @@ TEST_CASE("mg.sparse_ldlt_matches_eigen") {
       // conditioning, up to 1e6 contrast over a 1e-3 shift, sets the level).
       CHECK(res <= 10 * res_eigen + 1e-15);
       CHECK(diff < 1e-8);
-      if (m.n > 100 && !sh.py) CHECK(f.factor_nonzeros() < long(m.n) * sh.nx / 2);  // the ordering reduces fill
+      // The ordering reduces fill as well as Eigen's AMD does (L's nonzeros, the diagonal apart).
+      CHECK(f.factor_nonzeros() <= long(1.5 * double(ref.matrixL().nestedExpression().nonZeros() - m.n)) + m.n);
     }
   }
   // An indefinite matrix is refused, and the next factorisation of a good one still works.
