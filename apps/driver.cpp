@@ -69,6 +69,26 @@ std::string num(double v) {
   return o.str();
 }
 
+// The profile of this run (`steps` steps) into a CSV file; the log lines of its top entries.
+std::vector<std::string> write_profile(const std::string& file, long long steps) {
+  const auto entries = profile::report();
+  const double per = steps > 0 ? 1.0 / double(steps) : 0.0;
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "name,calls,seconds,seconds_per_step\n";
+  for (const auto& e : entries) csv << '"' << e.name << "\"," << e.calls << "," << e.seconds << "," << e.seconds * per << "\n";
+  write_text_atomic(file, csv.str());
+  std::vector<std::string> lines = {"profile (inclusive wall time per launch or region, over " + std::to_string(steps) +
+                                    " steps; all in " + file + "):"};
+  for (std::size_t e = 0; e < entries.size() && e < 12; ++e) {
+    char line[200];
+    std::snprintf(line, sizeof line, "  %-34s %8ld calls %10.3f s %9.3f ms/step", entries[e].name, entries[e].calls,
+                  entries[e].seconds, 1e3 * entries[e].seconds * per);
+    lines.push_back(line);
+  }
+  return lines;
+}
+
 }  // namespace
 
 RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
@@ -271,21 +291,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   write_checkpoint("checkpoint.h5");
   if (opt.profile) {
     profile::enabled = false;
-    const auto entries_p = profile::report();
-    std::ostringstream csv;
-    csv.precision(9);
-    csv << "name,calls,seconds,seconds_per_step\n";
-    for (const auto& e : entries_p)
-      csv << '"' << e.name << "\"," << e.calls << "," << e.seconds << "," << (step > 0 ? e.seconds / double(step) : 0.0) << "\n";
-    write_text_atomic((out / "profile.csv").string(), csv.str());
-    say("profile (inclusive wall time per launch or region, over " + std::to_string(step) + " steps; all in " +
-        (out / "profile.csv").string() + "):");
-    for (std::size_t e = 0; e < entries_p.size() && e < 12; ++e) {
-      char line[200];
-      std::snprintf(line, sizeof line, "  %-34s %8ld calls %10.3f s %9.3f ms/step", entries_p[e].name, entries_p[e].calls,
-                    entries_p[e].seconds, step > 0 ? 1e3 * entries_p[e].seconds / double(step) : 0.0);
-      say(line);
-    }
+    for (const auto& line : write_profile((out / "profile.csv").string(), step - first_step)) say(line);
   }
   model.write_files(out.string());
   if (t < tc.t_end && step >= tc.max_steps) say("stopped at time.max_steps = " + std::to_string(tc.max_steps) + ", t = " + num(t) + " s");

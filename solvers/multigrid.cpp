@@ -557,7 +557,7 @@ SolveStats Multigrid::solve(View uout, ConstView f) {
         });
         project("pr");
         st.relres = norm(0, "pr") / bnorm;
-          ++st.iterations;
+        ++st.iterations;
         if (st.relres <= tol || diverged(st.relres)) break;
         precondition();
         const double rz_new = dot(0, "pr", "pz");

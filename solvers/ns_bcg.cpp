@@ -57,7 +57,7 @@ void NsStepper::bcg_advection(double dt) {
   proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_);
   proj_.project(s_[face_field("U_pre_", 0)].view(), s_[face_field("U_pre_", 1)].view(),
                 g.dim == 3 ? s_[face_field("U_pre_", 2)].view() : View{}, s_[cell_field("phi_adv__next")].view(),
-                source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
+                source(), 1.0);
 
   // Every component upwinded by the projected face velocities, in flux form.
   const ConstView ux = s_[face_field("U_pre_", 0)].view(), uy = s_[face_field("U_pre_", 1)].view();

@@ -43,6 +43,8 @@ const std::string& NsStepper::face_field(const char* base, int d) const {
   return cell_field(key);
 }
 
+ConstView NsStepper::source() const { return source_.empty() ? ConstView{} : s_[source_].cview(); }
+
 ConstView NsStepper::fluid() const { return has_solid_ ? s_[cell_field("fluid")].cview() : ConstView{}; }
 
 NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options)
@@ -356,7 +358,7 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
                                              double source_scale, double boundary_scale) {
   const Grid g = s_.grid();
   face_velocities(cell, "U_post_", true, &base, base_scale, boundary_scale);
-  const ConstView src = source_.empty() ? ConstView{} : s_[source_].cview();
+  const ConstView src = source();
   const SolveStats st = proj_.project(s_[face_field("U_post_", 0)].view(), s_[face_field("U_post_", 1)].view(),
                                       g.dim == 3 ? s_[face_field("U_post_", 2)].view() : View{}, s_[potential].view(),
                                       src, source_scale);
@@ -385,7 +387,8 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
 
 SolveStats NsStepper::project_initial() {
   const Grid g = s_.grid();
-  if (!beta_external_.empty()) set_projection_faces();
+  // The caller's coefficient may have changed (two fluids: properties() below sets it up).
+  if (!beta_external_.empty() && !variable_) set_projection_faces();
   if (variable_) {
     properties(cell_field("alpha"), cell_field("alpha"));
     fill_ghosts(s_[cell_field("alpha")].view(), g, bc_, FieldRole::scalar);
@@ -402,7 +405,7 @@ SolveStats NsStepper::project_initial() {
   proj_.set_absolute_tolerance(0.0);  // the initial pressure to the relative tolerance
   proj_.project(s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
                 g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[cell_field("phi_adv")].view(),
-                source_.empty() ? ConstView{} : s_[source_].cview(), 1.0);
+                source(), 1.0);
   explicit_part(vel_, e1_, "U_adv_");
   approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0);  // steady inflow: no tendency
   copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
@@ -442,13 +445,12 @@ const char* NsStepper::viscous_mode(double dt) const {
 }
 
 void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out,
-                              const std::string& faces_prefix, bool advection) {
+                              const char* faces_prefix, bool advection) {
   const profile::Scope scope("ns: explicit part");
   const Grid g = s_.grid();
   for (int c = 0; c < nc_; ++c) fill_ghosts(s_[in[std::size_t(c)]].view(), g, bc_, role(c));
-  const std::string fp = faces_prefix;
-  const ConstView ux = s_[face_field(fp.c_str(), 0)].view(), uy = s_[face_field(fp.c_str(), 1)].view();
-  const ConstView uz = g.dim == 3 ? s_[face_field(fp.c_str(), 2)].cview() : ConstView{};
+  const ConstView ux = s_[face_field(faces_prefix, 0)].view(), uy = s_[face_field(faces_prefix, 1)].view();
+  const ConstView uz = g.dim == 3 ? s_[face_field(faces_prefix, 2)].cview() : ConstView{};
   viscous::FaceMu mu{s_[face_field("mu_", 0)].cview(), s_[face_field("mu_", 1)].cview(),
                      g.dim == 3 ? s_[face_field("mu_", 2)].cview() : ConstView{}};
   ConstView uc[3] = {};
@@ -643,7 +645,7 @@ SolveStats NsStepper::step(double dt) {
   const profile::Scope scope("ns: step");
   const Grid g = s_.grid();
   theta_step_ = opt_.viscous == ViscousScheme::automatic && dt <= explicit_viscous_dt_ ? 0.0 : theta_;
-  if (!beta_external_.empty()) set_projection_faces();
+  if (!beta_external_.empty() && !variable_) set_projection_faces();  // two fluids: in properties()
   // The projections iterate on the candidate potentials, starting from the current ones.
   copy_field(cell_field("phi"), cell_field("phi__next"));
   // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the

@@ -144,7 +144,7 @@ class NsStepper {
   // --- The operations a step is made of (each writes work or candidate fields only). ---
   // E = -U.grad u + g - gp/rho + hoop terms + the explicit viscous parts + the extra force, per
   // component of `in` into `out` [m/s^2], advected by the face velocities faces_prefix + x/y/z.
-  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, const std::string& faces_prefix,
+  void explicit_part(const std::vector<std::string>& in, const std::vector<std::string>& out, const char* faces_prefix,
                      bool advection = true);
   // u' = u^n + dt E_stage with the viscous part theta-implicit (one multigrid solve per
   // component), into `out`; E_stage = E1, or (E1 + E2) / 2 for the corrector.
@@ -194,6 +194,7 @@ class NsStepper {
   void copy_field(const std::string& from, const std::string& to);
   FieldRole role(int c) const;
   ConstView fluid() const;
+  ConstView source() const;  // the projection's source field, or empty
 
   FieldStore& s_;
   BoundarySet bc_;
