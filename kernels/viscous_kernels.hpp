@@ -132,3 +132,27 @@ inline double swirl_remainder(const Grid& g, const FaceMu& mu, ConstView w, int 
 }
 
 }  // namespace slurry::viscous
+
+namespace slurry::viscous {
+
+// For a compressible phase (the granular one) the transpose stress div(eta grad v^T) splits as
+//   div(eta grad v^T)_d = d_d(eta div v) + sum_e (d_e eta)(d_d v_e) - (d_d eta) div v
+// (Cartesian; on an axisymmetric grid for d, e in (r, z), where the metric's terms are all in
+// d_d(eta div v), div v = d_r u_r + u_r / r + d_z u_z). The first term is a bulk stress, implicit
+// with the pressure; this is the rest, explicit, for d < dim, with central differences of the cell
+// viscosity and velocity (ghosts filled). It vanishes identically where eta is uniform.
+inline double gradient_remainder(const Grid& g, ConstView eta, const ConstView* u, int d, int i, int j, int k) noexcept {
+  auto dx = [&](ConstView q, int e) {
+    const int di = e == 0, dj = e == 1, dk = e == 2;
+    return (q(i + di, j + dj, k + dk) - q(i - di, j - dj, k - dk)) / (2.0 * g.h[e]);
+  };
+  double div = 0.0, sum = 0.0;
+  for (int e = 0; e < g.dim; ++e) {
+    div += dx(u[e], e);
+    sum += dx(eta, e) * dx(u[e], d);
+  }
+  if (g.axisymmetric()) div += u[0](i, j, k) / g.centre(0, i);
+  return sum - dx(eta, d) * div;
+}
+
+}  // namespace slurry::viscous
