@@ -1,0 +1,799 @@
+#include "solvers/granular_stepper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "core/parallel.hpp"
+#include "core/profile.hpp"
+#include "kernels/divergence.hpp"
+#include "kernels/hoop_terms.hpp"
+#include "kernels/strain_rate.hpp"
+#include "kernels/viscous_kernels.hpp"
+
+namespace slurry {
+
+namespace {
+
+// A value with the cell where it was found, reduced deterministically (ties: the first cell).
+struct Extreme {
+  double v;
+  int i, j, k;
+};
+Extreme lower(Extreme a, Extreme b) { return b.v < a.v ? b : a; }
+Extreme upper(Extreme a, Extreme b) { return b.v > a.v ? b : a; }
+
+std::string cell_words(const Grid& g, int i, int j, int k) {
+  char buf[160];
+  if (g.dim == 3)
+    std::snprintf(buf, sizeof buf, "cell (%d, %d, %d) at (%.4g, %.4g, %.4g) m", i, j, k, g.centre(0, i), g.centre(1, j), g.centre(2, k));
+  else
+    std::snprintf(buf, sizeof buf, "cell (%d, %d) at (%.4g, %.4g) m", i, j, g.centre(0, i), g.centre(1, j));
+  return buf;
+}
+
+// x / (1 - exp(-x)) for x >= 0 (1 at 0): rho / phi = (rho / dt) q(eps dt) in the exponential
+// dissipation step; finite for any x (expm1(-x) -> -1).
+double exp_factor(double x) noexcept { return x > 1e-300 ? x / -std::expm1(-x) : 1.0; }
+
+}  // namespace
+
+struct GranularStepper::Solvers {
+  Grid grid;
+  FieldStore work;
+  std::vector<std::unique_ptr<Multigrid>> velocity;
+  std::unique_ptr<Multigrid> pressure, temperature;
+  explicit Solvers(const Grid& g) : grid(Grid::make(g.geometry, g.n, g.lo, g.hi, 1)), work(grid) {
+    for (const char* n : {"a", "rhs", "bx", "by"}) work.add(n, "");
+    if (grid.dim == 3) work.add("bz", "");
+  }
+  View b(int d) { return work[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view(); }
+  void set(Multigrid& mg, ConstView mask = {}) {
+    mg.set_coefficients(work["a"].view(), work["bx"].view(), work["by"].view(), grid.dim == 3 ? work["bz"].cview() : ConstView{}, mask);
+  }
+};
+
+GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, GranularOptions options)
+    : s_(store), bc_(bc), opt_(std::move(options)) {
+  const Grid& g = s_.grid();
+  const granular::Material& m = opt_.material;
+  if (!(m.rho_cp > 0) || !(m.rho_co >= 0) || !(m.rho_co < m.rho_cp))
+    throw std::invalid_argument("granular: need 0 <= rho_co < rho_cp");
+  if (!(m.T_o >= 0) || !(m.eta0 > 0) || !(m.zeta0 >= 0) || !(m.lambda0 > 0) || !(m.eps0 >= 0))
+    throw std::invalid_argument("granular: need T_o >= 0, eta0 > 0, zeta0 >= 0, lambda0 > 0, eps0 >= 0");
+  if (!(opt_.rho_floor > 0) || !(opt_.T_floor > 0)) throw std::invalid_argument("granular: the floors must be positive");
+  if (opt_.swirl && !g.axisymmetric()) throw std::invalid_argument("granular: the swirl needs an axisymmetric grid");
+  if (g.ghost < 1) throw std::invalid_argument("granular: the grid needs a ghost layer");
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    const BcType t = bc_.face[std::size_t(f)].type;
+    if (t != BcType::periodic && t != BcType::no_slip && t != BcType::free_slip && t != BcType::axis)
+      throw std::invalid_argument(std::string("granular: faces are periodic, no_slip, free_slip or axis; ") + face_name(f) +
+                                  " is " + bc_name(t));
+    if (opt_.coulomb[std::size_t(f)] && t != BcType::no_slip)
+      throw std::invalid_argument(std::string("granular: a Coulomb wall is a no_slip face; ") + face_name(f) + " is " + bc_name(t));
+  }
+  if (opt_.outlet_hi > opt_.outlet_lo &&
+      (bc_.face[y_lo].type == BcType::periodic || opt_.outlet_lo < 0 || opt_.outlet_hi > g.n[0]))
+    throw std::invalid_argument("granular: the outlet is a range of cells of a wall face y_lo");
+  nc_ = g.dim + (opt_.swirl ? 1 : 0);
+  const char* names[3] = {"u", "v", "w"};
+  const std::string p = opt_.prefix;
+  s_.add(p + "rho", "kg/m^3");
+  s_.add(p + "rho__next", "kg/m^3");
+  for (int c = 0; c < nc_; ++c) {
+    vel_.push_back(p + names[c]);
+    vnext_.push_back(p + names[c] + "__next");
+    vstar_.push_back(p + "vstar_" + names[c]);
+    for (const auto* list : {&vel_, &vnext_, &vstar_}) s_.add(list->back(), "m/s");
+  }
+  s_.add(p + "T", "m^2/s^2");
+  s_.add(p + "T__next", "m^2/s^2");
+  for (int d = 0; d < g.dim; ++d) {
+    faces_.push_back(p + "U_" + xyz_name(d));
+    faces_next_.push_back(p + "U_next_" + xyz_name(d));
+    ustar_.push_back(p + "Ustar_" + xyz_name(d));
+    s_.add(ustar_.back(), "m/s");
+    flux_.push_back(p + "F_" + xyz_name(d));
+    acc_.push_back(p + "acc_" + xyz_name(d));
+    s_.add(faces_.back(), "m/s");
+    s_.add(faces_next_.back(), "m/s");
+    s_.add(flux_.back(), "kg/(m^2 s)");
+    s_.add(acc_.back(), "m/s^2");
+    s_.add(p + "eta_" + xyz_name(d), "Pa s");
+    s_.add(p + "rhof_" + xyz_name(d), "kg/m^3");
+  }
+  for (const char* n : {"P", "eta", "zeta", "lambda", "c2", "dP", "rho_star"}) s_.add(p + n, "");
+  state_ = {p + "rho"};
+  next_ = {p + "rho__next"};
+  for (int c = 0; c < nc_; ++c) {
+    state_.push_back(vel_[std::size_t(c)]);
+    next_.push_back(vnext_[std::size_t(c)]);
+  }
+  state_.push_back(p + "T");
+  next_.push_back(p + "T__next");
+  for (int d = 0; d < g.dim; ++d) {
+    state_.push_back(faces_[std::size_t(d)]);
+    next_.push_back(faces_next_[std::size_t(d)]);
+  }
+
+  solvers_ = std::make_unique<Solvers>(g);
+  MultigridOptions so = opt_.solver;
+  PoissonBc scalar_bc;
+  for (int f = 0; f < 6; ++f)
+    scalar_bc.face[std::size_t(f)] = face_dir(f) >= g.dim || bc_.face[std::size_t(f)].type == BcType::periodic
+                                         ? PoissonBcType::periodic : PoissonBcType::neumann;
+  solvers_->pressure = std::make_unique<Multigrid>(solvers_->grid, scalar_bc, so);
+  solvers_->temperature = std::make_unique<Multigrid>(solvers_->grid, scalar_bc, so);
+  const bool outlet = opt_.outlet_hi > opt_.outlet_lo;
+  for (int c = 0; c < nc_; ++c) {
+    PoissonBc pb;
+    std::array<double, 6> data{};
+    for (int f = 0; f < 6; ++f) {
+      const int e = face_dir(f);
+      const FaceBc& b = bc_.face[std::size_t(f)];
+      const bool normal = c == e && c < g.dim;
+      PoissonBcType t = PoissonBcType::neumann;
+      if (e >= g.dim || b.type == BcType::periodic) t = PoissonBcType::periodic;
+      else if (b.type == BcType::no_slip && !opt_.coulomb[std::size_t(f)] && !(outlet && f == y_lo)) {
+        // (Coulomb walls and the outlet's face couple cell by cell: wall_coupling below.)
+        t = PoissonBcType::dirichlet;
+        data[std::size_t(f)] = normal ? 0.0 : (c < g.dim ? b.velocity[std::size_t(c)] : b.velocity[2]);
+      } else if (b.type == BcType::free_slip && normal) t = PoissonBcType::dirichlet;
+      pb.face[std::size_t(f)] = t;
+    }
+    solvers_->velocity.push_back(std::make_unique<Multigrid>(solvers_->grid, pb, so));
+    for (int f = 0; f < 2 * g.dim; ++f)
+      if (pb.face[std::size_t(f)] == PoissonBcType::dirichlet && data[std::size_t(f)] != 0.0) {
+        const double v = data[std::size_t(f)];
+        solvers_->velocity.back()->set_boundary_data(f, [v](double, double, double) { return v; });
+      }
+  }
+}
+
+GranularStepper::~GranularStepper() = default;
+
+std::string GranularStepper::xyz_name(int d) { return std::string(1, "xyz"[d]); }
+
+std::vector<std::pair<std::string, std::string>> GranularStepper::monitored() const {
+  std::vector<std::pair<std::string, std::string>> m;
+  for (std::size_t q = 0; q < std::size_t(2 + nc_); ++q) m.emplace_back(state_[q], next_[q]);
+  return m;
+}
+
+void GranularStepper::fill_state_ghosts(const std::string& rho, const std::string& T, const std::vector<std::string>& vel) {
+  const Grid& g = s_.grid();
+  fill_ghosts(vw(rho), g, bc_, FieldRole::scalar);
+  fill_ghosts(vw(T), g, bc_, FieldRole::scalar);
+  for (int c = 0; c < nc_; ++c) {
+    const View v = vw(vel[std::size_t(c)]);
+    fill_ghosts(v, g, bc_, c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
+    // The outlet is open: its ghosts continue the cells above (zero gradient), not a wall.
+    for (int i = opt_.outlet_lo; i < opt_.outlet_hi; ++i)
+      for (int k = 0; k < g.n[2]; ++k) v(i, -1, k) = v(i, 0, k);
+  }
+}
+
+// P, eta, zeta, lambda, c^2 = dP/drho at (rho, T), with ghosts; face viscosities; the cells'
+// mean face acceleration g - grad P / rho_f (acc_*).
+void GranularStepper::properties(const std::string& rho_name, const std::string& T_name) {
+  const profile::Scope scope("granular: properties");
+  const Grid g = s_.grid();
+  const granular::Material m = opt_.material;
+  const ConstView rho = cv(rho_name), T = cv(T_name);
+  const View P = vw(field("P")), eta = vw(field("eta")), zeta = vw(field("zeta")), lam = vw(field("lambda")), c2 = vw(field("c2"));
+  const double empty = opt_.rho_floor;
+  parallel_for("granular_properties", cell_box(g.n), [=](int i, int j, int k) {
+    const double r = rho(i, j, k), t = T(i, j, k);
+    const granular::Transport tr = granular::transport(m, r, t);
+    // The kinetic viscosities and conductivity do not vanish as rho -> 0 (a dilute gas's do not
+    // depend on its density), but a cell without grains has no stress and no heat flux: below
+    // rho_floor they are scaled by rho / rho_floor (the floor of docs/granular.md).
+    const double fill = std::min(1.0, r / empty);
+    P(i, j, k) = granular::pressure(m, r, t);
+    eta(i, j, k) = fill * tr.eta;
+    zeta(i, j, k) = fill * tr.zeta;
+    lam(i, j, k) = fill * tr.lambda;
+    c2(i, j, k) = granular::pressure_density_derivative(m, r, t);
+  });
+  for (const char* n : {"P", "eta", "zeta", "lambda"}) fill_ghosts(vw(field(n)), g, bc_, FieldRole::scalar);
+  const double floor = opt_.rho_floor;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const View ef = vw(field("eta_" + xyz_name(d)));
+    parallel_for("granular_face_eta", face_box(g.n, d), [=](int i, int j, int k) {
+      ef(i, j, k) = 0.5 * (eta(i - di, j - dj, k - dk) + eta(i, j, k));
+    });
+    // The mean over the cell's interior faces in d (a wall face carries no pressure force of its own).
+    const View acc = vw(acc_[std::size_t(d)]);
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    const double gd = opt_.gravity[std::size_t(d)], h = g.h[d];
+    const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+    parallel_for("granular_cell_acc", cell_box(g.n), [=](int i, int j, int k) {
+      const int c[3] = {i, j, k};
+      // The faces' accelerations weighted by their masses: a bed whose faces balance stays at
+      // rest, gravity is exact, and a face half empty (the surface of a bed) does not give the
+      // cell its doubled acceleration (the plain mean did, and fed energy into the dust there).
+      double sum = 0.0, mass = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        const int f = c[d] + side;  // the face index along d
+        if (d == 1 && f == 0 && i >= olo && i < ohi) {
+          // The outlet: no pressure outside, half a cell below the centre.
+          const double rf = std::max(rho(i, 0, k), floor);
+          sum += rf * (gd - 2.0 * P(i, 0, k) / (h * rf));
+          mass += rf;
+          continue;
+        }
+        if (!periodic && (f == 0 || f == n)) continue;
+        const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;  // the face's low cell
+        const double rf = std::max(0.5 * (rho(li, lj, lk) + rho(li + di, lj + dj, lk + dk)), floor);
+        sum += rf * gd - (P(li + di, lj + dj, lk + dk) - P(li, lj, lk)) / h;
+        mass += rf;
+      }
+      acc(i, j, k) = mass > 0 ? sum / mass : 0.0;
+    });
+    fill_ghosts(acc, g, bc_, FieldRole::scalar);
+  }
+}
+
+void GranularStepper::update_pressure() {
+  const Grid g = s_.grid();
+  const granular::Material m = opt_.material;
+  const ConstView rho = cv(field("rho")), T = cv(field("T"));
+  const View P = vw(field("P"));
+  parallel_for("granular_pressure", cell_box(g.n), [=](int i, int j, int k) { P(i, j, k) = granular::pressure(m, rho(i, j, k), T(i, j, k)); });
+}
+
+void GranularStepper::prepare() {
+  const Grid g = s_.grid();
+  fill_state_ghosts(field("rho"), field("T"), vel_);
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView v = cv(vel_[std::size_t(d)]);
+    const View U = vw(faces_[std::size_t(d)]);
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    parallel_for("granular_initial_faces", face_box(g.n, d), [=](int i, int j, int k) {
+      const int f = d == 0 ? i : d == 1 ? j : k;
+      U(i, j, k) = (!periodic && (f == 0 || f == n)) ? 0.0 : 0.5 * (v(i - di, j - dj, k - dk) + v(i, j, k));
+    });
+  }
+  update_pressure();
+}
+
+void GranularStepper::track(const SolveStats& st) {
+  stats_.worst_iterations = std::max(stats_.worst_iterations, st.iterations);
+  stats_.converged = stats_.converged && st.converged;
+}
+
+void GranularStepper::step(double dt) {
+  const profile::Scope scope("granular: step");
+  problem_.clear();
+  stats_ = GranularStepStats{};
+  fill_state_ghosts(field("rho"), field("T"), vel_);
+  properties(field("rho"), field("T"));
+  predictor(dt);
+  face_velocities(dt);
+  // The linearised equation of state underestimates the stiffening of the convex P(rho): a cell
+  // that closes more than half its gap to rho_cp in one step is redone with the chord of P
+  // between rho^n and the overshooting rho (stiffer, so it closes less), up to three times.
+  for (int pass = 0;; ++pass) {
+    problem_.clear();
+    pressure_correction(dt);
+    mass_update(dt);
+    if (opt_.pressure == GranularPressure::explicit_update || pass == 3 || !(closing_ > 0.5)) break;
+    chord_stiffness();
+    ++stats_.chord_passes;
+  }
+  velocity_correction(dt);
+  if (problem_.empty()) {
+    temperature(dt);
+  } else {
+    const Grid g = s_.grid();
+    const ConstView T = cv(field("T"));
+    const View Tn = vw(field("T__next"));
+    parallel_for("granular_T_keep", cell_box(g.n), [=](int i, int j, int k) { Tn(i, j, k) = T(i, j, k); });
+  }
+}
+
+// Velocity predictor: per component c,
+//   (rho~/dt + sum_in w + hoop + walls) v* - div(eta grad v*) = rho~ v^n / dt + sum_in w v_up
+//       + rho~ (acc + hoop inertia) + explicit rest of div(2 eta kappa) + the walls' pull,
+// with w = A |F| / V over the faces through which the last step's mass flux F enters the cell.
+void GranularStepper::predictor(double dt) {
+  const profile::Scope scope("granular: predictor (viscous solves)");
+  const Grid g = s_.grid();
+  const ConstView rho = cv(field("rho")), P = cv(field("P")), eta = cv(field("eta"));
+  // The mass fluxes of the state's face velocities (upwind density).
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView U = cv(faces_[std::size_t(d)]);
+    const View F = vw(flux_[std::size_t(d)]);
+    parallel_for("granular_flux_old", face_box(g.n, d), [=](int i, int j, int k) {
+      const double u = U(i, j, k);
+      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
+    });
+  }
+  const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
+  const viscous::FaceMu mu{cv(field("eta_x")), cv(field("eta_y")), g.dim == 3 ? cv(field("eta_z")) : ConstView{}};
+  ConstView v[3] = {cv(vel_[0]), cv(vel_[1]), nc_ > 2 ? cv(vel_[2]) : ConstView{}};
+  const double floor = opt_.rho_floor, mu_w = opt_.wall_friction;
+  const bool swirl = opt_.swirl, outlet = opt_.outlet_hi > opt_.outlet_lo;
+  const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  // Faces coupled cell by cell (no_slip faces that are Coulomb walls or hold the outlet).
+  std::array<bool, 6> coupled{};
+  std::array<std::array<double, 3>, 6> wall_velocity{};
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    const FaceBc& b = bc_.face[std::size_t(f)];
+    coupled[std::size_t(f)] = b.type == BcType::no_slip && (opt_.coulomb[std::size_t(f)] || (outlet && f == y_lo));
+    wall_velocity[std::size_t(f)] = b.velocity;
+  }
+  const std::array<bool, 6> coulomb = opt_.coulomb;
+  Solvers& sv = *solvers_;
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView ef = mu[d];
+    const View b = sv.b(d);
+    parallel_for("granular_visc_b", face_box(g.n, d), [=](int i, int j, int k) { b(i, j, k) = ef(i, j, k); });
+  }
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView vc = v[c], acc = c < g.dim ? cv(acc_[std::size_t(c)]) : ConstView{};
+    const View a = sv.work["a"].view(), f = sv.work["rhs"].view(), out = vw(vstar_[std::size_t(c)]);
+    const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
+    const int comp = c < g.dim ? c : 2;  // the wall velocity's entry
+    parallel_for("granular_predictor_rhs", cell_box(g.n), [=](int i, int j, int k) {
+      const double V = g.cell_volume(i, j, k), rc = std::max(rho(i, j, k), floor);
+      double win = 0.0, wq = 0.0;
+      const ConstView F[3] = {Fx, Fy, Fz};
+      for (int d = 0; d < g.dim; ++d) {
+        const int di = d == 0, dj = d == 1, dk = d == 2;
+        const double flo = F[d](i, j, k), fhi = F[d](i + di, j + dj, k + dk);
+        if (flo > 0) {
+          const double w = g.face_area(d, i, j, k) * flo / V;
+          win += w;
+          wq += w * vc(i - di, j - dj, k - dk);
+        }
+        if (fhi < 0) {
+          const double w = -g.face_area(d, i + di, j + dj, k + dk) * fhi / V;
+          win += w;
+          wq += w * vc(i + di, j + dj, k + dk);
+        }
+      }
+      double force = c < g.dim ? rc * acc(i, j, k) : 0.0;
+      double rest = 0.0;
+      if (c < g.dim) rest = viscous::gradient_remainder(g, eta, v, c, i, j, k);
+      else rest = viscous::swirl_remainder(g, mu, vc, i, j, k);
+      if (swirl) {
+        const double r = g.centre(0, i);
+        if (c == 0) force += rc * hoop::centripetal(v[2](i, j, k), r);
+        if (c == 2) force += rc * hoop::coriolis(v[0](i, j, k), v[2](i, j, k), r);
+      }
+      // Walls coupled cell by cell: the no-slip half-cell coupling 2 eta_f / h, or for the
+      // tangential components of a Coulomb wall the least of it and mu_w P / |v_t|.
+      double wall_a = 0.0, wall_f = 0.0;
+      const int cell[3] = {i, j, k};
+      for (int fc = 0; fc < 2 * g.dim; ++fc) {
+        if (!coupled[std::size_t(fc)]) continue;
+        const int e = fc / 2;
+        const bool high = fc % 2 == 1;
+        if (cell[e] != (high ? g.n[e] - 1 : 0)) continue;
+        if (fc == y_lo && i >= olo && i < ohi) continue;  // the open outlet
+        const int fi = high && e == 0 ? i + 1 : i, fj = high && e == 1 ? j + 1 : j, fk = high && e == 2 ? k + 1 : k;
+        const double A = g.face_area(e, fi, fj, fk), etaf = mu[e](fi, fj, fk);
+        const double target = (c == e) ? 0.0 : wall_velocity[std::size_t(fc)][std::size_t(comp)];
+        double kcoef = 2.0 * etaf / g.h[e];
+        if (coulomb[std::size_t(fc)] && c != e) {
+          const double slip = std::fabs(vc(i, j, k) - target);
+          kcoef = std::min(kcoef, mu_w * P(i, j, k) / std::max(slip, 1e-12));
+        }
+        wall_a += kcoef * A / V;
+        wall_f += kcoef * A / V * target;
+      }
+      a(i, j, k) = rc / dt + win + viscous::hoop_coefficient(g, eta(i, j, k), kappa, i) + wall_a;
+      f(i, j, k) = rc / dt * vc(i, j, k) + wq + force + rest + wall_f;
+      out(i, j, k) = vc(i, j, k);
+    });
+    sv.set(*sv.velocity[std::size_t(c)]);
+    track(sv.velocity[std::size_t(c)]->solve(out, f));
+  }
+  for (int c = 0; c < nc_; ++c)
+    fill_ghosts(vw(vstar_[std::size_t(c)]), g, bc_,
+                c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
+}
+
+// U* on every face: the mean of the predicted cells with their mean pressure and gravity force
+// replaced by the face's own. Walls 0; the outlet passes the cell above's downward velocity.
+void GranularStepper::face_velocities(double dt) {
+  const Grid g = s_.grid();
+  const ConstView rho = cv(field("rho")), P = cv(field("P"));
+  const double floor = opt_.rho_floor;
+  const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView vs = cv(vstar_[std::size_t(d)]), acc = cv(acc_[std::size_t(d)]);
+    const View U = vw(ustar_[std::size_t(d)]);
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    const double gd = opt_.gravity[std::size_t(d)], h = g.h[d];
+    parallel_for("granular_face_velocity", face_box(g.n, d), [=](int i, int j, int k) {
+      const int f = d == 0 ? i : d == 1 ? j : k;
+      if (d == 1 && f == 0 && i >= olo && i < ohi) {
+        // The outlet face (pressure 0 outside); grains only leave.
+        const double af = gd - 2.0 * P(i, 0, k) / (h * std::max(rho(i, 0, k), floor));
+        U(i, j, k) = std::min(0.0, vs(i, 0, k) - dt * acc(i, 0, k) + dt * af);
+        return;
+      }
+      if (!periodic && (f == 0 || f == n)) {
+        U(i, j, k) = 0.0;
+        return;
+      }
+      const double rf = std::max(0.5 * (rho(i - di, j - dj, k - dk) + rho(i, j, k)), floor);
+      const double af = gd - (P(i, j, k) - P(i - di, j - dj, k - dk)) / (h * rf);
+      U(i, j, k) = 0.5 * (vs(i - di, j - dj, k - dk) + vs(i, j, k)) - dt * 0.5 * (acc(i - di, j - dj, k - dk) + acc(i, j, k)) + dt * af;
+    });
+  }
+}
+
+// dP / (c^2 dt^2) - div((rho_up / rho_f) grad dP) = -div(rho_up U*) / dt, then
+// U = U* - dt grad(dP) / rho_f on the interior faces.
+void GranularStepper::pressure_correction(double dt) {
+  const Grid g = s_.grid();
+  const View dP = vw(field("dP"));
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView us = cv(ustar_[std::size_t(d)]);
+    const View U = vw(faces_next_[std::size_t(d)]);
+    parallel_for("granular_ustar_copy", face_box(g.n, d), [=](int i, int j, int k) { U(i, j, k) = us(i, j, k); });
+  }
+  if (opt_.pressure == GranularPressure::explicit_update) {
+    parallel_for("granular_dP_zero", cell_box(g.n), [=](int i, int j, int k) { dP(i, j, k) = 0.0; });
+    fill_ghosts(dP, g, bc_, FieldRole::scalar);
+    return;
+  }
+  const profile::Scope scope("granular: pressure correction (solve)");
+  const ConstView rho = cv(field("rho")), c2 = cv(field("c2")), zeta = cv(field("zeta")), eta = cv(field("eta"));
+  const double floor = opt_.rho_floor;
+  Solvers& sv = *solvers_;
+  // The predicted mass fluxes rho_up U* and the density they would leave, rho*.
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView U = cv(faces_next_[std::size_t(d)]);
+    const View F = vw(flux_[std::size_t(d)]);
+    parallel_for("granular_flux_predicted", face_box(g.n, d), [=](int i, int j, int k) {
+      const double u = U(i, j, k);
+      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
+    });
+  }
+  {
+    const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
+    const View rs = vw(field("rho_star"));
+    parallel_for("granular_rho_star", cell_box(g.n), [=](int i, int j, int k) {
+      rs(i, j, k) = std::max(rho(i, j, k) - dt * net_outflow(g, Fx, Fy, Fz, i, j, k) / g.cell_volume(i, j, k), 0.0);
+    });
+    fill_ghosts(rs, g, bc_, FieldRole::scalar);
+  }
+  // The face density that the pressure correction accelerates: the larger of the means of rho^n
+  // and rho*, so that a face into which grains arrive this step (empty before it) is not taken
+  // as massless. b = rho_up / rho_f keeps the corrected flux rho_up U consistent with it.
+  const ConstView rs = cv(field("rho_star"));
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView U = cv(faces_next_[std::size_t(d)]);
+    const View b = sv.b(d), rf = vw(field("rhof_" + xyz_name(d)));
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    parallel_for("granular_pressure_b", face_box(g.n, d), [=](int i, int j, int k) {
+      const int f = d == 0 ? i : d == 1 ? j : k;
+      const double u = U(i, j, k), rl = rho(i - di, j - dj, k - dk), rr = rho(i, j, k);
+      const bool boundary = !periodic && (f == 0 || f == n);
+      const double up = u >= 0 ? rl : rr;
+      const double face_rho = std::max({0.5 * (rl + rr), 0.5 * (rs(i - di, j - dj, k - dk) + rs(i, j, k)), floor});
+      rf(i, j, k) = face_rho;
+      b(i, j, k) = boundary ? 1.0 : std::max(up / face_rho, 1e-6);
+    });
+  }
+  const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
+  const View a = sv.work["a"].view(), f = sv.work["rhs"].view();
+  const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  parallel_for("granular_pressure_rhs", cell_box(g.n), [=](int i, int j, int k) {
+    const double rc = std::max(rho(i, j, k), floor);
+    const double ce = c2(i, j, k) + (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
+    a(i, j, k) = 1.0 / (ce * dt * dt);
+    // An outlet face: dP = 0 outside, half a cell away (b = rho_up / rho_f = 1 there).
+    if (j == 0 && i >= olo && i < ohi) a(i, j, k) += 2.0 * g.face_area(1, i, 0, k) / (g.h[1] * g.cell_volume(i, j, k));
+    f(i, j, k) = -net_outflow(g, Fx, Fy, Fz, i, j, k) / (g.cell_volume(i, j, k) * dt);
+    dP(i, j, k) = 0.0;
+  });
+  sv.set(*sv.pressure);
+  track(sv.pressure->solve(dP, f));
+  fill_ghosts(dP, g, bc_, FieldRole::scalar);
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const View U = vw(faces_next_[std::size_t(d)]);
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    const double h = g.h[d];
+    const ConstView rf = cv(field("rhof_" + xyz_name(d)));
+    parallel_for("granular_face_correct", face_box(g.n, d), [=](int i, int j, int k) {
+      const int fi = d == 0 ? i : d == 1 ? j : k;
+      if (d == 1 && fi == 0 && i >= olo && i < ohi) {
+        U(i, j, k) = std::min(0.0, U(i, j, k) - dt * 2.0 * dP(i, 0, k) / (h * rf(i, 0, k)));
+        return;
+      }
+      if (!periodic && (fi == 0 || fi == n)) return;
+      U(i, j, k) -= dt * (dP(i, j, k) - dP(i - di, j - dj, k - dk)) / (h * rf(i, j, k));
+    });
+  }
+}
+
+// rho' = rho - dt div(rho_up U) with the corrected faces; the candidate's bounds.
+void GranularStepper::mass_update(double dt) {
+  const Grid g = s_.grid();
+  const ConstView rho = cv(field("rho"));
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView U = cv(faces_next_[std::size_t(d)]);
+    const View F = vw(flux_[std::size_t(d)]);
+    parallel_for("granular_flux", face_box(g.n, d), [=](int i, int j, int k) {
+      const double u = U(i, j, k);
+      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
+    });
+  }
+  const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
+  const View rn = vw(field("rho__next"));
+  parallel_for("granular_mass", cell_box(g.n), [=](int i, int j, int k) {
+    rn(i, j, k) = rho(i, j, k) - dt * net_outflow(g, Fx, Fy, Fz, i, j, k) / g.cell_volume(i, j, k);
+  });
+  const ConstView r1 = rn;
+  const Extreme lo = parallel_reduce("granular_rho_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
+                                     [=](int i, int j, int k) { return Extreme{r1(i, j, k), i, j, k}; });
+  const Extreme hi = parallel_reduce("granular_rho_max", cell_box(g.n), Extreme{-1e300, 0, 0, 0}, upper,
+                                     [=](int i, int j, int k) { return Extreme{r1(i, j, k), i, j, k}; });
+  const double rcp = opt_.material.rho_cp;
+  // The fastest relative closing of the gap to close packing, (rho' - rho) / ((rho_cp - rho) dt).
+  const double rate = parallel_reduce("granular_compaction", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                      [=](int i, int j, int k) {
+                                        const double r0 = rho(i, j, k);
+                                        return (r1(i, j, k) - r0) / ((rcp - r0) * dt);
+                                      });
+  stats_.rho_min = lo.v;
+  stats_.rho_max = hi.v;
+  stats_.compaction_dt = rate > 0 ? 0.5 / rate : 0.0;
+  closing_ = rate * dt;
+  double out = 0.0;
+  for (int i = opt_.outlet_lo; i < opt_.outlet_hi; ++i)
+    for (int k = 0; k < g.n[2]; ++k) out -= dt * g.face_area(1, i, 0, k) * Fy(i, 0, k);
+  stats_.outflow = out;
+  char buf[320];
+  if (!(hi.v < rcp)) {
+    std::snprintf(buf, sizeof buf, "granular density reached close packing: rho = %.6g kg/m^3 >= rho_cp = %.6g at %s", hi.v, rcp,
+                  cell_words(g, hi.i, hi.j, hi.k).c_str());
+    problem_ = buf;
+    if (opt_.pressure == GranularPressure::explicit_update)
+      problem_ += " (the explicit granular pressure needs c dt < h; granular.pressure = \"semi_implicit\" does not)";
+    else
+      problem_ += " (the linearised pressure step overshot: reduce time.cfl)";
+  } else if (!(lo.v >= 0)) {
+    std::snprintf(buf, sizeof buf, "granular density negative: rho = %.6g kg/m^3 at %s (the advective CFL was exceeded)", lo.v,
+                  cell_words(g, lo.i, lo.j, lo.k).c_str());
+    problem_ = buf;
+  }
+}
+
+// c^2 := the chord (P(rho') - P(rho^n)) / (rho' - rho^n) where it exceeds the current stiffness
+// (infinite where rho' reached rho_cp: that cell then takes no more mass this step).
+void GranularStepper::chord_stiffness() {
+  const Grid g = s_.grid();
+  const granular::Material m = opt_.material;
+  const ConstView rho = cv(field("rho")), rn = cv(field("rho__next")), T = cv(field("T"));
+  const View c2 = vw(field("c2"));
+  parallel_for("granular_chord", cell_box(g.n), [=](int i, int j, int k) {
+    const double r0 = rho(i, j, k), r1 = rn(i, j, k), t = T(i, j, k);
+    if (!(r1 > r0)) return;
+    const double chord = (granular::pressure(m, r1, t) - granular::pressure(m, r0, t)) / (r1 - r0);
+    if (chord > c2(i, j, k)) c2(i, j, k) = chord;
+  });
+}
+
+// The cells take the mean pressure correction of their interior faces.
+void GranularStepper::velocity_correction(double dt) {
+  const Grid g = s_.grid();
+  const ConstView dP = cv(field("dP"));
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView vs = cv(vstar_[std::size_t(c)]);
+    const View out = vw(vnext_[std::size_t(c)]);
+    if (c >= g.dim || opt_.pressure == GranularPressure::explicit_update) {  // no correction
+      parallel_for("granular_swirl_copy", cell_box(g.n), [=](int i, int j, int k) { out(i, j, k) = vs(i, j, k); });
+      continue;
+    }
+    const int d = c, di = d == 0, dj = d == 1, dk = d == 2;
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    const double h = g.h[d];
+    const ConstView rf = cv(field("rhof_" + xyz_name(d)));
+    parallel_for("granular_velocity_correct", cell_box(g.n), [=](int i, int j, int k) {
+      const int cc[3] = {i, j, k};
+      // Mass-weighted like the cells' accelerations (properties()): sum grad dP / sum rho_f.
+      double sum = 0.0, mass = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        const int f = cc[d] + side;
+        if (!periodic && (f == 0 || f == n)) continue;
+        const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;
+        sum += (dP(li + di, lj + dj, lk + dk) - dP(li, lj, lk)) / h;
+        mass += rf(li + di, lj + dj, lk + dk);
+      }
+      out(i, j, k) = vs(i, j, k) - (mass > 0 ? dt * sum / mass : 0.0);
+    });
+  }
+  // A cell without grains has no velocity of its own (left alone it would fall forever and set
+  // the CFL): a void cell's velocity is 0. Grains arriving bring theirs by the upwind inflow.
+  const ConstView rn = cv(field("rho__next"));
+  const double void_rho = 1e-9 * opt_.rho_floor;
+  for (int c = 0; c < nc_; ++c) {
+    const View out = vw(vnext_[std::size_t(c)]);
+    parallel_for("granular_void_velocity", cell_box(g.n), [=](int i, int j, int k) {
+      if (rn(i, j, k) < void_rho) out(i, j, k) = 0.0;
+    });
+  }
+}
+
+// The temperature step (see the header): one Helmholtz solve for T'.
+void GranularStepper::temperature(double dt) {
+  const profile::Scope scope("granular: temperature (solve)");
+  const Grid g = s_.grid();
+  fill_state_ghosts(field("rho__next"), field("T"), vnext_);
+  properties(field("rho__next"), field("T"));
+  const granular::Material m = opt_.material;
+  const ConstView rho = cv(field("rho__next")), T = cv(field("T")), P = cv(field("P")), eta = cv(field("eta")),
+                  zeta = cv(field("zeta")), lam = cv(field("lambda"));
+  const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
+  const ConstView Ux = cv(faces_next_[0]), Uy = cv(faces_next_[1]), Uz = g.dim == 3 ? cv(faces_next_[2]) : ConstView{};
+  const ConstView v0 = cv(vnext_[0]), v1 = cv(vnext_[1]), v2 = nc_ > 2 ? cv(vnext_[2]) : ConstView{};
+  const int nc = nc_;
+  const double floor = opt_.rho_floor, Tf = opt_.T_floor;
+  const bool implicit = opt_.dissipation == GranularDissipation::implicit_exponential;
+  Solvers& sv = *solvers_;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const View b = sv.b(d);
+    // The harmonic mean: the series conductance of the two half cells, so that no heat flows
+    // into a cell without grains (lambda = 0 there).
+    parallel_for("granular_conduction_b", face_box(g.n, d), [=](int i, int j, int k) {
+      const double l = lam(i - di, j - dj, k - dk), r = lam(i, j, k);
+      b(i, j, k) = l + r > 0 ? (2.0 / 3.0) * 2.0 * l * r / (l + r) : 0.0;
+    });
+  }
+  const View a = sv.work["a"].view(), f = sv.work["rhs"].view(), out = vw(field("T__next"));
+  const double void_rho = 1e-9 * floor;
+  parallel_for("granular_temperature_rhs", cell_box(g.n), [=](int i, int j, int k) {
+    // The heat capacity is the true rho (the sources and conductivity of a partly empty cell
+    // are scaled by its fill, so per unit mass they stay finite); a cell without grains holds
+    // no heat and sits at T_floor.
+    const double V = g.cell_volume(i, j, k), rc = rho(i, j, k), t = T(i, j, k);
+    if (rc < void_rho) {
+      a(i, j, k) = 1.0;
+      f(i, j, k) = Tf;
+      out(i, j, k) = Tf;
+      return;
+    }
+    // Upwind inflow of T with the step's mass fluxes.
+    double win = 0.0, wq = 0.0;
+    const ConstView F[3] = {Fx, Fy, Fz};
+    for (int d = 0; d < g.dim; ++d) {
+      const int di = d == 0, dj = d == 1, dk = d == 2;
+      const double flo = F[d](i, j, k), fhi = F[d](i + di, j + dj, k + dk);
+      if (flo > 0) {
+        const double w = g.face_area(d, i, j, k) * flo / V;
+        win += w;
+        wq += w * T(i - di, j - dj, k - dk);
+      }
+      if (fhi < 0) {
+        const double w = -g.face_area(d, i + di, j + dj, k + dk) * fhi / V;
+        win += w;
+        wq += w * T(i + di, j + dj, k + dk);
+      }
+    }
+    // Strain rate of the new velocity (central differences), divergence of the new faces.
+    double gr[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const ConstView vel[3] = {v0, v1, v2};
+    for (int c = 0; c < nc; ++c)
+      for (int d = 0; d < g.dim; ++d) {
+        const int di = d == 0, dj = d == 1, dk = d == 2;
+        gr[c][d] = (vel[c](i + di, j + dj, k + dk) - vel[c](i - di, j - dj, k - dk)) / (2.0 * g.h[d]);
+      }
+    strain::Invariants inv;
+    if (g.axisymmetric()) {
+      const double r = g.centre(0, i);
+      inv = strain::axisymmetric(gr, v0(i, j, k) / r, nc > 2 ? v2(i, j, k) / r : 0.0);
+    } else {
+      inv = strain::cartesian(gr);
+    }
+    const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / V;
+    const double p = P(i, j, k);
+    const double heat = (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0));
+    const double expansion = div > 0 ? (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s]
+    const double eps_n = granular::transport(m, rho(i, j, k), t).eps;
+    if (implicit) {
+      // The mid-step temperature of the cell's own balance dT/dt = S / rho - eps T over dt / 2
+      // (with eps frozen): exact for constant eps, and T itself in a steady state, so that
+      // steady states do not depend on dt.
+      const double rate = eps_n + expansion;
+      const double phi_half = rate * dt > 1e-300 ? -std::expm1(-0.5 * rate * dt) / rate : 0.5 * dt;
+      const double t_mid = std::max(t * (1.0 - rate * phi_half) + phi_half * heat / rc, Tf);
+      const double eps = granular::transport(m, rho(i, j, k), t_mid).eps + expansion;
+      const double x = eps * dt, q = exp_factor(x);
+      a(i, j, k) = rc * q / dt + win;
+      f(i, j, k) = rc * t * (q - x) / dt + wq + heat;
+    } else {
+      a(i, j, k) = rc / dt + win;
+      f(i, j, k) = rc * t / dt - rc * (eps_n + expansion) * t + wq + heat;
+    }
+    out(i, j, k) = t;
+  });
+  sv.set(*sv.temperature);
+  track(sv.temperature->solve(out, f));
+  const ConstView Tn = out;
+  const Extreme lo = parallel_reduce("granular_T_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
+                                     [=](int i, int j, int k) { return Extreme{Tn(i, j, k), i, j, k}; });
+  const double Tmax = parallel_reduce("granular_T_max", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                      [=](int i, int j, int k) { return T(i, j, k); });
+  stats_.T_min = lo.v;
+  // The implicit step is positive up to the solver's tolerance; anything below that is a failure.
+  if (!(lo.v >= -1e-6 * Tmax)) {
+    char buf[320];
+    const double eps = granular::transport(m, rho(lo.i, lo.j, lo.k), T(lo.i, lo.j, lo.k)).eps;
+    std::snprintf(buf, sizeof buf, "granular temperature negative: T = %.6g m^2/s^2 at %s, where eps dt = %.3g%s", lo.v,
+                  cell_words(g, lo.i, lo.j, lo.k).c_str(), eps * dt,
+                  implicit ? "" : " (explicit dissipation needs eps dt < 1; granular.dissipation = \"implicit\" does not)");
+    problem_ = buf;
+    return;
+  }
+  parallel_for("granular_T_floor", cell_box(g.n), [=](int i, int j, int k) { out(i, j, k) = std::max(out(i, j, k), Tf); });
+}
+
+void GranularStepper::commit() {
+  for (std::size_t q = 0; q < state_.size(); ++q) s_.swap(state_[q], next_[q]);
+  rho_rate_dt_ = stats_.compaction_dt;
+  update_pressure();
+}
+
+double GranularStepper::stable_dt(double cfl, std::string& limit) const {
+  const Grid g = s_.grid();
+  const ConstView Ux = cv(faces_[0]), Uy = cv(faces_[1]), Uz = g.dim == 3 ? cv(faces_[2]) : ConstView{};
+  const ConstView v0 = cv(vel_[0]), v1 = cv(vel_[1]), v2 = g.dim == 3 ? cv(vel_[2]) : ConstView{};
+  const ConstView rho = cv(field("rho"));
+  const double void_rho = 1e-9 * opt_.rho_floor;
+  // The fastest crossing rate |v| / h of a cell holding grains, from its faces and itself (a void
+  // cell's faces carry no mass, and the density's positivity is all the CFL protects).
+  const double rate = parallel_reduce("granular_cfl", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                      [=](int i, int j, int k) {
+                                        if (rho(i, j, k) < void_rho) return 0.0;
+                                        double r = std::max(std::fabs(Ux(i, j, k)), std::fabs(Ux(i + 1, j, k))) / g.h[0] +
+                                                   std::max(std::fabs(Uy(i, j, k)), std::fabs(Uy(i, j + 1, k))) / g.h[1];
+                                        r = std::max(r, std::fabs(v0(i, j, k)) / g.h[0] + std::fabs(v1(i, j, k)) / g.h[1]);
+                                        if (g.dim == 3)
+                                          r += std::max({std::fabs(Uz(i, j, k)), std::fabs(Uz(i, j, k + 1)), std::fabs(v2(i, j, k))}) / g.h[2];
+                                        return r;
+                                      });
+  double dt = rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity();
+  limit = "advective CFL";
+  if (opt_.pressure == GranularPressure::explicit_update) {
+    const granular::Material m = opt_.material;
+    const ConstView T = cv(field("T"));
+    double hmin = g.h[0];
+    for (int d = 1; d < g.dim; ++d) hmin = std::min(hmin, g.h[d]);
+    const double c2 = parallel_reduce("granular_sound", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                      [=](int i, int j, int k) { return granular::pressure_density_derivative(m, rho(i, j, k), T(i, j, k)); });
+    if (c2 > 0 && cfl * hmin / std::sqrt(c2) < dt) {
+      dt = cfl * hmin / std::sqrt(c2);
+      limit = "acoustic CFL";
+    }
+  }
+  if (rho_rate_dt_ > 0 && rho_rate_dt_ < dt) {
+    dt = rho_rate_dt_;
+    limit = "compaction";
+  }
+  return dt;
+}
+
+}  // namespace slurry

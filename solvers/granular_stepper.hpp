@@ -1,0 +1,163 @@
+#pragma once
+// The Latz-Schmidt granular phase (GRAIN; seed 000 §2.1, DESIGN §5, docs/granular.md): a
+// compressible continuum of bulk density rho, velocity v and granular temperature T,
+//   d rho / dt + div(rho v) = 0
+//   d(rho v)/dt + div(rho v v) = rho g - grad P + div(2 eta kappa + zeta tr(kappa) I)
+//   d(rho T)/dt + div(rho v T) = 2/3 (sigma : kappa + div(lambda grad T)) - rho eps T
+// with the laws of kernels/granular_laws.hpp, on 2-D, 3-D and axisymmetric grids (with swirl).
+//
+// One step from t^n to t^n + dt (every piece is a Helmholtz problem for the multigrid, MG-PCG
+// because eta, zeta and lambda span many decades between loose and packed beads):
+//  1. Momentum predictor, per component: implicit viscosity (the div(eta grad v) part; of the
+//     rest of div(2 eta kappa), the bulk part grad(eta div v) goes with the pressure and the
+//     gradient-of-eta terms are explicit: kernels/viscous_kernels.hpp), explicit gravity and the lagged pressure force of the faces,
+//     upwind advection by the last step's mass fluxes with the cell's own value implicit (so an
+//     almost empty cell next to a dense one is a convex combination, bounded at any density
+//     ratio), hoop terms on axisymmetric grids.
+//  2. Face velocities U* from the predicted cells, with the cells' pressure and gravity swapped
+//     for the face's own (momentum interpolation): a bed at rest whose faces balance
+//     grad P = rho g stays at rest, and no checkerboard survives.
+//  3. Semi-implicit pressure: the face flux rho_up U with U = U* - dt grad(dP) / rho_f and the
+//     linearised equation of state dP = c^2 d(rho), c^2 = dP/drho + (zeta + eta) / (rho dt) (the
+//     bulk stress (zeta + eta) div v, by the linearised mass balance div v = -d(rho) / (rho dt),
+//     is a stiffness like dP/drho: implicit with it; explicit, it blew up in hot dilute cells where
+//     eta dt / (rho h^2) > 1), give
+//        dP / (c^2 dt^2) - div((rho_up / rho_f) grad dP) = -div(rho_up U*) / dt.
+//     Near close packing c^2 -> infinity and the equation becomes the incompressible
+//     projection: the step needs no acoustic CFL. A cell that closes more than half its gap to
+//     rho_cp in one pass is redone with the chord of the convex P(rho) (the tangent understates
+//     the stiffening), up to three times. (pressure = "explicit": U = U*, the classical
+//     explicit scheme that needs c dt < h; kept to show where it fails.)
+//  4. rho^{n+1} = rho^n - dt div(F), F = rho_up U^{n+1}: conservative to round-off, and >= 0
+//     under the advective CFL. The cells take the faces' mean pressure correction.
+//  5. Temperature: implicit conduction in one solve with the dissipation rho eps T integrated
+//     by an exponential factor: with eps evaluated at a predicted mid-step temperature and
+//     phi = (1 - exp(-eps dt)) / eps,
+//        rho (T' - T) / phi = -rho eps T + S + 2/3 div(lambda grad T') + upwind inflow,
+//     which is exact for constant eps, second order for eps(T) (the homogeneous cooling test
+//     measures it), positive for any eps dt, and whose steady states balance S = rho eps T
+//     exactly (independent of dt). Heating S = 2/3 (2 eta kappa:kappa + zeta (div v)^2
+//     - P div v); the expansion part of -P div v (div v > 0) is a sink, linearised as a rate on
+//     T (Patankar) so that it never drives T below 0. (dissipation = "explicit": phi = dt and
+//     T' = T (1 - eps dt) + ..., negative once eps dt > 1: kept to show where it fails.)
+//
+// Floors (documented in docs/granular.md): below rho_floor [kg/m^3] a cell counts as (partly)
+// empty of grains: its viscosities and conductivity are scaled by rho / rho_floor (the kinetic
+// forms do not vanish as rho -> 0, and a massless cell with a viscosity heats without bound),
+// and rho_floor stands in for rho as the inertia of the implicit solves and as the least face
+// density of the pressure force. T_floor [m^2/s^2] is the least temperature, because the dense
+// viscosities grow as 1/sqrt(T). Neither changes the mass.
+//
+// Validity is checked every step (candidate_problem()): rho >= rho_cp, rho < 0 or T < 0 are
+// reported with the cell, never clamped.
+//
+// Walls: no_slip (with a wall velocity; the swirl component of an axisymmetric wall is its
+// velocity[2]), free_slip, axis, periodic; and a Coulomb-friction wall (a no_slip face named in
+// GranularOptions::coulomb) whose shear stress is min(no-slip stress, mu_w P). Walls are
+// adiabatic (no heat flux). An outlet: part of the face y_lo (the silo's orifice) where grains
+// leave with the velocity of the cell above (outflow only) and no pressure acts.
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "core/field.hpp"
+#include "kernels/granular_laws.hpp"
+#include "solvers/multigrid.hpp"
+
+namespace slurry {
+
+enum class GranularPressure { semi_implicit, explicit_update };
+enum class GranularDissipation { implicit_exponential, explicit_update };
+
+struct GranularOptions {
+  std::string prefix;                          // field names: prefix + rho, u, v, w, T, P, ...
+  granular::Material material;
+  std::array<double, 3> gravity{0, 0, 0};      // [m/s^2] (axisymmetric: (0, g_z))
+  bool swirl = false;                          // axisymmetric: carry u_theta ("w")
+  GranularPressure pressure = GranularPressure::semi_implicit;
+  GranularDissipation dissipation = GranularDissipation::implicit_exponential;
+  double rho_floor = 16.0;                     // [kg/m^3] (the scene: 1 % of rho_cp)
+  double T_floor = 1e-6;                       // [m^2/s^2]
+  std::array<bool, 6> coulomb{};               // no_slip faces with Coulomb friction
+  double wall_friction = 0.0;                  // mu_w [1] of those faces
+  // The outlet: cells [outlet_lo, outlet_hi) of face y_lo along x are open (none if equal).
+  int outlet_lo = 0, outlet_hi = 0;
+  MultigridOptions solver;                     // all solves (pcg recommended)
+};
+
+// What the last step saw, for the log and the tests.
+struct GranularStepStats {
+  double rho_min = 0, rho_max = 0;             // of the candidate [kg/m^3]
+  double T_min = 0;                            // of the candidate before the floor [m^2/s^2]
+  int worst_iterations = 0;                    // of the step's solves
+  bool converged = true;
+  double outflow = 0;                          // mass leaving through the outlet this step [kg]
+  double compaction_dt = 0;                    // dt at which the fastest-closing cell would close
+                                               // half its gap to rho_cp at this step's rate [s]
+  int chord_passes = 0;                        // pressure corrections redone with the chord of P
+};
+
+class GranularStepper {
+ public:
+  GranularStepper(FieldStore& store, const BoundarySet& bc, GranularOptions options);
+  ~GranularStepper();
+
+  std::string field(const std::string& base) const { return opt_.prefix + base; }
+  int components() const { return nc_; }
+  const GranularOptions& options() const { return opt_; }
+  const std::vector<std::string>& velocity() const { return vel_; }
+
+  // State: rho, velocity, T, and the face velocities U_x/y/z of the last step (its mass fluxes
+  // advect the next step's momentum), each with its candidate in the same order.
+  const std::vector<std::string>& state() const { return state_; }
+  const std::vector<std::string>& candidates() const { return next_; }
+  std::vector<std::pair<std::string, std::string>> monitored() const;
+
+  // Face velocities from the initial cell velocities (U = mean of the two cells) and P.
+  void prepare();
+  // Advances into the candidates; commit() makes them current.
+  void step(double dt);
+  void commit();
+  // "" when the candidate is physical, else what is wrong and where (rho at or above rho_cp,
+  // rho < 0, T < 0), in words.
+  const std::string& candidate_problem() const { return problem_; }
+  const GranularStepStats& last_stats() const { return stats_; }
+
+  // Largest stable dt for the advective CFL number cfl on the current state, with the acoustic
+  // limit c dt <= cfl h when the pressure is explicit, and the compaction limit of the last step.
+  double stable_dt(double cfl, std::string& limit) const;
+  // The pressure P(rho, T) [Pa] of the current state into prefix + "P" (an output field).
+  void update_pressure();
+
+ private:
+  struct Solvers;
+  static std::string xyz_name(int d);
+  ConstView cv(const std::string& name) const { return s_[name].cview(); }
+  View vw(const std::string& name) { return s_[name].view(); }
+  void fill_state_ghosts(const std::string& rho, const std::string& T, const std::vector<std::string>& vel);
+  void properties(const std::string& rho, const std::string& T);
+  void predictor(double dt);
+  void face_velocities(double dt);
+  void pressure_correction(double dt);
+  void mass_update(double dt);
+  void chord_stiffness();
+  void velocity_correction(double dt);
+  void temperature(double dt);
+  void track(const SolveStats& st);
+
+  FieldStore& s_;
+  BoundarySet bc_;
+  GranularOptions opt_;
+  int nc_ = 2;
+  std::vector<std::string> vel_, vnext_, vstar_, acc_, faces_, faces_next_, ustar_, flux_, state_, next_;
+  std::unique_ptr<Solvers> solvers_;
+  std::string problem_;
+  GranularStepStats stats_;
+  double rho_rate_dt_ = 0;  // compaction limit from the last step [s], 0: none
+  double closing_ = 0;      // the largest fraction of its gap to rho_cp a cell closed this pass
+};
+
+}  // namespace slurry
