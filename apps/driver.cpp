@@ -232,6 +232,16 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
 
     model.step(t, dt);
 
+    if (const std::string bad = model.candidate_problem(); !bad.empty()) {
+      write_checkpoint("last_good.h5");
+      std::ostringstream why;
+      why << "invalid state at step " << step + 1 << ", t = " << num(t + dt) << " s (dt = " << num(dt) << " s, " << lim.what
+          << "): " << bad << "; the last good state (step " << step << ", t = " << num(t) << " s) is in "
+          << (out / "last_good.h5").string();
+      if (log) progress.message("error: " + why.str());
+      return {exit_blowup, step, t, why.str()};
+    }
+
     if ((step + 1) % rc.check_interval == 0 || landing) {
       for (const auto& [name, cand] : model.candidates()) {
         const FieldHealth h = field_health(store[cand].view(), grid);

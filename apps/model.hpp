@@ -45,6 +45,10 @@ class Model {
   // (state field, its candidate) pairs, checked by the driver before commit().
   virtual std::vector<std::pair<std::string, std::string>> candidates() const = 0;
   virtual void commit() = 0;
+  // A physical bound the candidate breaks (a density at close packing, a negative temperature),
+  // in words with the cell; "" when none. The driver checks it after every step and stops the
+  // run as it does on a blow-up (exit 3, last_good.h5): a model reports, it never clamps.
+  virtual std::string candidate_problem() const { return {}; }
   // A magnitude the field may legitimately reach (its unit); blow-up means growth far past it.
   virtual double reference_scale(const std::string& field) const = 0;
   // Warnings about the set-up (e.g. a CFL number past the scheme's limit), logged before a run.
