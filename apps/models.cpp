@@ -2,6 +2,7 @@
 
 #include "apps/advect_scene.hpp"
 #include "apps/common_keys.hpp"
+#include "apps/granular_scene.hpp"
 #include "apps/ns_scene.hpp"
 
 namespace slurry {
@@ -12,6 +13,8 @@ const std::vector<ModelEntry>& model_registry() {
        make_advect},
       {"ns", "incompressible Navier-Stokes by projection, one fluid or suspension/air (THINC/VOF), Cartesian or axisymmetric with swirl",
        ns_schema, make_ns},
+      {"granular", "dry granular flow: the Latz-Schmidt continuum (GRAIN) of beads, dilute to dense, Cartesian or axisymmetric with swirl",
+       granular_schema, make_granular},
   };
   return registry;
 }

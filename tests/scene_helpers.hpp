@@ -65,6 +65,12 @@ inline Ran run_text(const std::string& text, const std::vector<std::string>& set
 inline Ran run_file(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
                     const std::string& restart = "") {
   Ran r;
+  {
+    LoadedScene probe = load_scene_file(file, sets);
+    probe.model->initialise();
+    probe.model->prepare();
+    for (const auto& x : probe.model->results(0.0)) r.initial[x.name] = x.value;
+  }
   LoadedScene l = load_scene_file(file, sets);
   RunOptions opt;
   opt.out_dir = out;
