@@ -46,7 +46,7 @@ Schema granular_schema() {
            "acoustic CFL) or explicit (needs c dt < h with c^2 = dP/drho, which diverges at rho_cp)");
   s.choice("granular.dissipation", "implicit", {"implicit", "explicit"},
            "the dissipation -rho eps T: implicit (exponential factor, positive for any eps dt) or explicit (needs eps dt < 1)");
-  s.real("granular.empty_fraction", 0.01, "1",
+  s.real("granular.empty_fraction", 0.05, "1",
          "a cell with rho below empty_fraction * rho_cp counts as partly empty of grains: its viscosities and conductivity "
          "are scaled by rho / (empty_fraction rho_cp), and that density stands in for rho as inertia and least face density "
          "(the kinetic forms keep a dilute gas's viscosity finite as rho -> 0, which heats dust without bound)").range(1e-9, 0.2);
@@ -237,7 +237,7 @@ class GranularModel final : public Model {
     }
     char buf[96];
     std::snprintf(buf, sizeof buf, "%s %.3g", limit.c_str(), cfl_);
-    return {dt, limit == "compaction" ? std::string("compaction") : std::string(buf)};
+    return {dt, buf};
   }
   void step(double t, double dt) override {
     gs_->step(dt);

@@ -119,6 +119,13 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
   }
 
   solvers_ = std::make_unique<Solvers>(g);
+  {
+    double V = 0;
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) V += g.cell_volume(i, j, k);
+    sqrt_volume_ = std::sqrt(V);  // rms -> the solvers' volume-weighted L2 norms
+  }
   MultigridOptions so = opt_.solver;
   PoissonBc scalar_bc;
   for (int f = 0; f < 6; ++f)
@@ -495,16 +502,27 @@ void GranularStepper::pressure_correction(double dt) {
   const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
   const View a = sv.work["a"].view(), f = sv.work["rhs"].view();
   const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  double inv_h2 = 0;
+  for (int d = 0; d < g.dim; ++d) inv_h2 += 2.0 / (g.h[d] * g.h[d]);
+  // A cell whose acoustic CFL c dt / h is below 0.05 is taken as if it were 0.05: there the
+  // lagged pressure is already accurate and the correction's difference is 0.25 % of the
+  // predicted compression at most, but the solves then take 4-13 MG-PCG iterations on the
+  // 100 x 200 silo instead of 18-174 (nearly empty cells at 1 / (c^2 dt^2) ~ 1e7 / h^2 made
+  // the coarse levels see the bed's free surface as a Dirichlet wall).
+  const double acap = 100.0 * inv_h2;
   parallel_for("granular_pressure_rhs", cell_box(g.n), [=](int i, int j, int k) {
     const double rc = std::max(rho(i, j, k), floor);
     const double ce = c2(i, j, k) + (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
-    a(i, j, k) = 1.0 / (ce * dt * dt);
+    a(i, j, k) = std::min(1.0 / (ce * dt * dt), acap);
     // An outlet face: dP = 0 outside, half a cell away (b = rho_up / rho_f = 1 there).
     if (j == 0 && i >= olo && i < ohi) a(i, j, k) += 2.0 * g.face_area(1, i, 0, k) / (g.h[1] * g.cell_volume(i, j, k));
     f(i, j, k) = -net_outflow(g, Fx, Fy, Fz, i, j, k) / (g.cell_volume(i, j, k) * dt);
     dP(i, j, k) = 0.0;
   });
   sv.set(*sv.pressure);
+  // The solve also stops once the density error it leaves, |r| dt^2 per step (rms), is below
+  // 1e-9 rho_cp: far below anything the mass balance resolves.
+  sv.pressure->set_absolute_tolerance(1e-9 * opt_.material.rho_cp / (dt * dt) * sqrt_volume_);
   track(sv.pressure->solve(dP, f));
   fill_ghosts(dP, g, bc_, FieldRole::scalar);
   for (int d = 0; d < g.dim; ++d) {
@@ -558,7 +576,6 @@ void GranularStepper::mass_update(double dt) {
                                       });
   stats_.rho_min = lo.v;
   stats_.rho_max = hi.v;
-  stats_.compaction_dt = rate > 0 ? 0.5 / rate : 0.0;
   closing_ = rate * dt;
   double out = 0.0;
   for (int i = opt_.outlet_lo; i < opt_.outlet_hi; ++i)
@@ -710,7 +727,11 @@ void GranularStepper::temperature(double dt) {
     }
     const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / V;
     const double p = P(i, j, k);
-    const double heat = (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0));
+    // A partly empty cell moves with the inertia rho_floor > rho (predictor, pressure): the
+    // kinetic energy its stresses take is rho / rho_floor of what the full rates say, and so is
+    // the heat (without the factor the dust above a bed gained energy from nothing).
+    const double fill = std::min(1.0, rc / floor);
+    const double heat = fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0));
     const double expansion = div > 0 ? (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s]
     const double eps_n = granular::transport(m, rho(i, j, k), t).eps;
     if (implicit) {
@@ -753,7 +774,6 @@ void GranularStepper::temperature(double dt) {
 
 void GranularStepper::commit() {
   for (std::size_t q = 0; q < state_.size(); ++q) s_.swap(state_[q], next_[q]);
-  rho_rate_dt_ = stats_.compaction_dt;
   update_pressure();
 }
 
@@ -788,10 +808,6 @@ double GranularStepper::stable_dt(double cfl, std::string& limit) const {
       dt = cfl * hmin / std::sqrt(c2);
       limit = "acoustic CFL";
     }
-  }
-  if (rho_rate_dt_ > 0 && rho_rate_dt_ < dt) {
-    dt = rho_rate_dt_;
-    limit = "compaction";
   }
   return dt;
 }

@@ -79,7 +79,7 @@ struct GranularOptions {
   bool swirl = false;                          // axisymmetric: carry u_theta ("w")
   GranularPressure pressure = GranularPressure::semi_implicit;
   GranularDissipation dissipation = GranularDissipation::implicit_exponential;
-  double rho_floor = 16.0;                     // [kg/m^3] (the scene: 1 % of rho_cp)
+  double rho_floor = 80.0;                     // [kg/m^3] (the scene: 5 % of rho_cp)
   double T_floor = 1e-6;                       // [m^2/s^2]
   std::array<bool, 6> coulomb{};               // no_slip faces with Coulomb friction
   double wall_friction = 0.0;                  // mu_w [1] of those faces
@@ -95,8 +95,6 @@ struct GranularStepStats {
   int worst_iterations = 0;                    // of the step's solves
   bool converged = true;
   double outflow = 0;                          // mass leaving through the outlet this step [kg]
-  double compaction_dt = 0;                    // dt at which the fastest-closing cell would close
-                                               // half its gap to rho_cp at this step's rate [s]
   int chord_passes = 0;                        // pressure corrections redone with the chord of P
 };
 
@@ -126,8 +124,9 @@ class GranularStepper {
   const std::string& candidate_problem() const { return problem_; }
   const GranularStepStats& last_stats() const { return stats_; }
 
-  // Largest stable dt for the advective CFL number cfl on the current state, with the acoustic
-  // limit c dt <= cfl h when the pressure is explicit, and the compaction limit of the last step.
+  // Largest stable dt for the advective CFL number cfl on the current state (cells holding
+  // grains), with the acoustic limit c dt <= cfl h when the pressure is explicit. It depends on
+  // the state alone, so a restarted run takes the steps the uninterrupted one took.
   double stable_dt(double cfl, std::string& limit) const;
   // The pressure P(rho, T) [Pa] of the current state into prefix + "P" (an output field).
   void update_pressure();
@@ -156,7 +155,7 @@ class GranularStepper {
   std::unique_ptr<Solvers> solvers_;
   std::string problem_;
   GranularStepStats stats_;
-  double rho_rate_dt_ = 0;  // compaction limit from the last step [s], 0: none
+  double sqrt_volume_ = 1;
   double closing_ = 0;      // the largest fraction of its gap to rho_cp a cell closed this pass
 };
 
