@@ -10,6 +10,7 @@
 #include "kernels/divergence.hpp"
 #include "kernels/hoop_terms.hpp"
 #include "kernels/mixture.hpp"
+#include "kernels/strain_rate.hpp"
 #include "kernels/viscous_kernels.hpp"
 
 using namespace slurry;
@@ -119,4 +120,68 @@ TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
   const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::van_leer};
   const double exact = 1.0 + 2.0 * (g.face(0, 4) - 0.5 * U * dt) - 3.0 * (g.centre(1, 4) - 0.5 * Vv * dt) + 0.5 * dt * 4.0;
   CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
+}
+
+TEST_CASE("kernels.strain_rate_invariants") {
+  // Simple shear u = gamma y: kappa_xy = gamma / 2, kappa : kappa = gamma^2 / 2, div 0.
+  {
+    const double g[3][3] = {{0, 4.0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const strain::Invariants s = strain::cartesian(g);
+    CHECK(s.kk == doctest::Approx(8.0).epsilon(1e-15));
+    CHECK(s.div == 0.0);
+  }
+  // Uniform expansion v = e x in 3-D: kappa = e I, kappa : kappa = 3 e^2, div = 3 e.
+  {
+    const double g[3][3] = {{2.0, 0, 0}, {0, 2.0, 0}, {0, 0, 2.0}};
+    const strain::Invariants s = strain::cartesian(g);
+    CHECK(s.kk == doctest::Approx(12.0).epsilon(1e-15));
+    CHECK(s.div == doctest::Approx(6.0).epsilon(1e-15));
+  }
+  // A rigid rotation u = -w y, v = w x strains nothing.
+  {
+    const double g[3][3] = {{0, -3.0, 0}, {3.0, 0, 0}, {0, 0, 0}};
+    CHECK(strain::cartesian(g).kk == 0.0);
+  }
+  // Axisymmetric solid-body swirl u_theta = Omega r: du_theta/dr = u_theta / r, no strain at all.
+  {
+    const double r = 0.3, Om = 5.0;
+    const double g[3][3] = {{0, 0, 0}, {0, 0, 0}, {Om, 0, 0}};
+    const strain::Invariants s = strain::axisymmetric(g, 0.0, Om * r / r);
+    CHECK(std::fabs(s.kk) < 1e-15);
+  }
+  // Circular Couette u_theta = B / r: kappa_r_theta = -B / r^2, kappa : kappa = 2 B^2 / r^4.
+  {
+    const double r = 0.5, B = 0.2;
+    const double g[3][3] = {{0, 0, 0}, {0, 0, 0}, {-B / (r * r), 0, 0}};
+    const strain::Invariants s = strain::axisymmetric(g, 0.0, B / (r * r));
+    CHECK(s.kk == doctest::Approx(2 * B * B / std::pow(r, 4)).epsilon(1e-14));
+  }
+  // Radial expansion u_r = e r (axisymmetric): kappa_rr = kappa_tt = e, div = 2 e.
+  {
+    const double g[3][3] = {{1.5, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const strain::Invariants s = strain::axisymmetric(g, 1.5, 0.0);
+    CHECK(s.kk == doctest::Approx(4.5).epsilon(1e-15));
+    CHECK(s.div == doctest::Approx(3.0).epsilon(1e-15));
+  }
+}
+
+TEST_CASE("kernels.gradient_remainder_of_the_transpose_stress") {
+  // div(eta grad v^T)_d - d_d(eta div v) = sum_e (d_e eta)(d_d v_e) - (d_d eta) div v: zero for a
+  // uniform eta, and for eta = a x, v = (b y, c x) it is (d_x eta)(d_x u) - a div v = 0 for x and
+  // (d_x eta)(d_y u) = a b for y (central differences are exact on these linear fields).
+  const Grid g = Grid::make(Geometry::cartesian2, {8, 8, 1}, {0, 0, 0}, {1, 1, 1}, 1);
+  Field eta("eta", "", g), u("u", "", g), v("v", "", g);
+  const double a = 2.0, b = 3.0, c = -1.5;
+  for (int j = -1; j <= 8; ++j)
+    for (int i = -1; i <= 8; ++i) {
+      eta.view()(i, j) = 1.0 + a * g.centre(0, i);
+      u.view()(i, j) = b * g.centre(1, j);
+      v.view()(i, j) = c * g.centre(0, i);
+    }
+  const ConstView vel[3] = {u.cview(), v.cview(), ConstView{}};
+  CHECK(std::fabs(viscous::gradient_remainder(g, eta.cview(), vel, 0, 3, 4, 0)) < 1e-12);
+  CHECK(viscous::gradient_remainder(g, eta.cview(), vel, 1, 3, 4, 0) == doctest::Approx(a * b).epsilon(1e-12));
+  Field flat("flat", "", g);
+  for (double& x : flat.storage()) x = 0.7;
+  CHECK(std::fabs(viscous::gradient_remainder(g, flat.cview(), vel, 1, 3, 4, 0)) < 1e-15);
 }
