@@ -105,6 +105,7 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
     s_.add(p + "rhof_" + xyz_name(d), "kg/m^3");
   }
   for (const char* n : {"P", "eta", "zeta", "lambda", "c2", "dP", "rho_star"}) s_.add(p + n, "");
+  if (opt_.pressure == GranularPressure::explicit_update) s_.add(p + "P_momentum", "Pa");
   state_ = {p + "rho"};
   next_ = {p + "rho__next"};
   for (int c = 0; c < nc_; ++c) {
@@ -205,6 +206,17 @@ void GranularStepper::properties(const std::string& rho_name, const std::string&
     c2(i, j, k) = granular::pressure_density_derivative(m, r, t);
   });
   for (const char* n : {"P", "eta", "zeta", "lambda"}) fill_ghosts(vw(field(n)), g, bc_, FieldRole::scalar);
+  if (opt_.pressure == GranularPressure::explicit_update) {
+    // The explicit scheme lags the bulk stress (zeta + eta) div v too (the semi-implicit one
+    // takes it with its pressure correction): the momentum sees P - (zeta + eta) div U^n.
+    const ConstView Ux = cv(faces_[0]), Uy = cv(faces_[1]), Uz = g.dim == 3 ? cv(faces_[2]) : ConstView{};
+    const View Pm = vw(field("P_momentum"));
+    parallel_for("granular_explicit_bulk", cell_box(g.n), [=](int i, int j, int k) {
+      Pm(i, j, k) = P(i, j, k) - (zeta(i, j, k) + eta(i, j, k)) * net_outflow(g, Ux, Uy, Uz, i, j, k) / g.cell_volume(i, j, k);
+    });
+    fill_ghosts(Pm, g, bc_, FieldRole::scalar);
+  }
+  const ConstView Pf = cv(momentum_pressure());  // what accelerates the faces and cells
   const double floor = opt_.rho_floor;
   for (int d = 0; d < g.dim; ++d) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
@@ -229,14 +241,14 @@ void GranularStepper::properties(const std::string& rho_name, const std::string&
         if (d == 1 && f == 0 && i >= olo && i < ohi) {
           // The outlet: no pressure outside, half a cell below the centre.
           const double rf = std::max(rho(i, 0, k), floor);
-          sum += rf * (gd - 2.0 * P(i, 0, k) / (h * rf));
+          sum += rf * (gd - 2.0 * Pf(i, 0, k) / (h * rf));
           mass += rf;
           continue;
         }
         if (!periodic && (f == 0 || f == n)) continue;
         const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;  // the face's low cell
         const double rf = std::max(0.5 * (rho(li, lj, lk) + rho(li + di, lj + dj, lk + dk)), floor);
-        sum += rf * gd - (P(li + di, lj + dj, lk + dk) - P(li, lj, lk)) / h;
+        sum += rf * gd - (Pf(li + di, lj + dj, lk + dk) - Pf(li, lj, lk)) / h;
         mass += rf;
       }
       acc(i, j, k) = mass > 0 ? sum / mass : 0.0;
@@ -413,7 +425,7 @@ void GranularStepper::predictor(double dt) {
 // replaced by the face's own. Walls 0; the outlet passes the cell above's downward velocity.
 void GranularStepper::face_velocities(double dt) {
   const Grid g = s_.grid();
-  const ConstView rho = cv(field("rho")), P = cv(field("P"));
+  const ConstView rho = cv(field("rho")), P = cv(momentum_pressure());
   const double floor = opt_.rho_floor;
   const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
   for (int d = 0; d < g.dim; ++d) {
@@ -587,7 +599,7 @@ void GranularStepper::mass_update(double dt) {
                   cell_words(g, hi.i, hi.j, hi.k).c_str());
     problem_ = buf;
     if (opt_.pressure == GranularPressure::explicit_update)
-      problem_ += " (the explicit granular pressure needs c dt < h; granular.pressure = \"semi_implicit\" does not)";
+      problem_ += " (the explicit granular pressure needs c dt < h and (zeta + eta) dt < rho h^2 / (2 dim); granular.pressure = \"semi_implicit\" does not)";
     else
       problem_ += " (the linearised pressure step overshot: reduce time.cfl)";
   } else if (!(lo.v >= 0)) {
@@ -628,12 +640,18 @@ void GranularStepper::velocity_correction(double dt) {
     const int n = g.n[d];
     const double h = g.h[d];
     const ConstView rf = cv(field("rhof_" + xyz_name(d)));
+    const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
     parallel_for("granular_velocity_correct", cell_box(g.n), [=](int i, int j, int k) {
       const int cc[3] = {i, j, k};
       // Mass-weighted like the cells' accelerations (properties()): sum grad dP / sum rho_f.
       double sum = 0.0, mass = 0.0;
       for (int side = 0; side < 2; ++side) {
         const int f = cc[d] + side;
+        if (d == 1 && f == 0 && i >= olo && i < ohi) {  // the outlet: dP = 0 half a cell below
+          sum += 2.0 * dP(i, 0, k) / h;
+          mass += rf(i, 0, k);
+          continue;
+        }
         if (!periodic && (f == 0 || f == n)) continue;
         const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;
         sum += (dP(li + di, lj + dj, lk + dk) - dP(li, lj, lk)) / h;
@@ -732,7 +750,7 @@ void GranularStepper::temperature(double dt) {
     // the heat (without the factor the dust above a bed gained energy from nothing).
     const double fill = std::min(1.0, rc / floor);
     const double heat = fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0));
-    const double expansion = div > 0 ? (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s]
+    const double expansion = div > 0 ? fill * (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s], scaled as the heat
     const double eps_n = granular::transport(m, rho(i, j, k), t).eps;
     if (implicit) {
       // The mid-step temperature of the cell's own balance dT/dt = S / rho - eps T over dt / 2
@@ -740,7 +758,11 @@ void GranularStepper::temperature(double dt) {
       // steady states do not depend on dt.
       const double rate = eps_n + expansion;
       const double phi_half = rate * dt > 1e-300 ? -std::expm1(-0.5 * rate * dt) / rate : 0.5 * dt;
-      const double t_mid = std::max(t * (1.0 - rate * phi_half) + phi_half * heat / rc, Tf);
+      // Heating only adds, so the exact cooling of the cell alone over dt / 2 bounds it from below:
+      // where eps dt >> 1 the linear estimate falls to ~0 and eps(T_mid) with it (a step that
+      // barely cooled); the bound keeps such steps cooling (too slowly still: docs/granular.md).
+      const double t_mid = std::max({t * (1.0 - rate * phi_half) + phi_half * heat / rc,
+                                     granular::homogeneous_cooling_temperature(m, rho(i, j, k), t, 0.5 * dt), Tf});
       const double eps = granular::transport(m, rho(i, j, k), t_mid).eps + expansion;
       const double x = eps * dt, q = exp_factor(x);
       a(i, j, k) = rc * q / dt + win;
@@ -807,6 +829,19 @@ double GranularStepper::stable_dt(double cfl, std::string& limit) const {
     if (c2 > 0 && cfl * hmin / std::sqrt(c2) < dt) {
       dt = cfl * hmin / std::sqrt(c2);
       limit = "acoustic CFL";
+    }
+    // And the lagged bulk stress: explicit diffusion of the compression, (zeta + eta) dt < rho h^2 / (2 dim).
+    const double floor = opt_.rho_floor;
+    const int dim = g.dim;
+    const double nu = parallel_reduce("granular_bulk_nu", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                      [=](int i, int j, int k) {
+                                        const granular::Transport tr = granular::transport(m, rho(i, j, k), T(i, j, k));
+                                        const double fill = std::min(1.0, rho(i, j, k) / floor);
+                                        return fill * (tr.zeta + tr.eta) / std::max(rho(i, j, k), floor);
+                                      });
+    if (nu > 0 && cfl * hmin * hmin / (2 * dim * nu) < dt) {
+      dt = cfl * hmin * hmin / (2 * dim * nu);
+      limit = "explicit bulk viscosity";
     }
   }
   return dt;

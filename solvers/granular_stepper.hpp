@@ -26,10 +26,11 @@
 //     Near close packing c^2 -> infinity and the equation becomes the incompressible
 //     projection: the step needs no acoustic CFL. A cell that closes more than half its gap to
 //     rho_cp in one pass is redone with the chord of the convex P(rho) (the tangent understates
-//     the stiffening), up to three times. (pressure = "explicit": U = U*, the classical
-//     explicit scheme that needs c dt < h; kept to show where it fails.)
+//     the stiffening), up to three times. (pressure = "explicit": U = U*, with P and the bulk
+//     stress (zeta + eta) div v lagged: the classical scheme that needs c dt < h, kept to show
+//     where it fails.)
 //  4. rho^{n+1} = rho^n - dt div(F), F = rho_up U^{n+1}: conservative to round-off, and >= 0
-//     under the advective CFL. The cells take the faces' mean pressure correction.
+//     under the advective CFL. The cells take the faces' pressure corrections mass-weighted.
 //  5. Temperature: implicit conduction in one solve with the dissipation rho eps T integrated
 //     by an exponential factor: with eps evaluated at a predicted mid-step temperature and
 //     phi = (1 - exp(-eps dt)) / eps,
@@ -143,6 +144,10 @@ class GranularStepper {
   void pressure_correction(double dt);
   void mass_update(double dt);
   void chord_stiffness();
+  // The pressure the momentum sees: P, or with the explicit scheme P - (zeta + eta) div U^n.
+  std::string momentum_pressure() const {
+    return field(opt_.pressure == GranularPressure::explicit_update ? "P_momentum" : "P");
+  }
   void velocity_correction(double dt);
   void temperature(double dt);
   void track(const SolveStats& st);
