@@ -116,8 +116,8 @@ class GranularModel final : public Model {
     const auto outlet = scene.get_real_array("granular.outlet");
     if (outlet.size() == 2) {
       if (!(outlet[0] < outlet[1])) scene.error("granular.outlet", "needs x0 < x1");
-      if (bc_.face[y_lo].type != BcType::no_slip && bc_.face[y_lo].type != BcType::free_slip)
-        scene.error("granular.outlet", "the outlet is cut into a wall: boundary.y_lo must be no_slip or free_slip");
+      if (bc_.face[y_lo].type != BcType::no_slip)
+        scene.error("granular.outlet", "the outlet is cut into a wall: boundary.y_lo must be no_slip (optionally a Coulomb wall)");
       // The cells whose centres lie in [x0, x1].
       o.outlet_lo = std::max(0, int(std::ceil((outlet[0] - grid_.lo[0]) / grid_.h[0] - 0.5)));
       o.outlet_hi = std::min(grid_.n[0], int(std::floor((outlet[1] - grid_.lo[0]) / grid_.h[0] - 0.5)) + 1);
@@ -180,7 +180,11 @@ class GranularModel final : public Model {
     return {{"velocity", {"u", "v", grid_.dim == 3 ? "w" : ""}}};
   }
   std::vector<std::string> state_fields() const override { return gs_->state(); }
-  std::vector<std::string> perturbable_fields() const override { return {"rho", "T"}; }
+  std::vector<std::string> perturbable_fields() const override {
+    std::vector<std::string> f = {"rho", "T"};
+    for (const auto& v : gs_->velocity()) f.push_back(v);
+    return f;
+  }
 
   void initialise() override {
     const Grid g = grid_;
@@ -220,7 +224,10 @@ class GranularModel final : public Model {
   void restarted(long long step) override {
     steps_ = step;
     gs_->update_pressure();
-    mass0_ = mass();  // (the outflow before the restart is not in the state; the series restarts too)
+    // The mass is conserved to round-off, so what left before the restart is the initial mass
+    // (the scene's fill, computed again) less what is here. The time series restarts.
+    mass0_ = initial_mass();
+    mass_out_ = mass0_ - mass();
   }
 
   DtLimit stable_dt(double) override {
@@ -280,6 +287,7 @@ class GranularModel final : public Model {
     r.push_back({"rho_max_over_run", rho_max_seen_, "kg/m^3"});
     r.push_back({"rho_min_over_run", rho_min_seen_, "kg/m^3"});
     r.push_back({"rho_max_over_rho_cp", rho_max_seen_ / m.rho_cp, "1"});
+    r.push_back({"kinetic_energy", sample(t).ke, grid_.dim == 2 && !grid_.axisymmetric() ? "J/m" : "J"});
     const Means mean = means();
     r.push_back({"rho_mean", mean.rho, "kg/m^3"});
     r.push_back({"T_mean", mean.T, "m^2/s^2"});
@@ -298,6 +306,34 @@ class GranularModel final : public Model {
       r.push_back({"shear_friction_theory", granular::steady_shear_friction(m, mean.rho_mid), "1"});
       r.push_back({"shear_T_theory", granular::steady_shear_temperature(m, mean.rho_mid, mean.gamma), "m^2/s^2"});
       r.push_back({"kinetic_pressure_mean", mean.PK, "Pa"});
+    }
+    if (grid_.axisymmetric() && store_.has("w")) {
+      // The angular-momentum flux r^2 tau_r_theta through every interior r-face (z-averaged):
+      // constant across the gap of a steady annulus whatever the density and temperature do.
+      const Grid g = grid_;
+      const ConstView rho = store_["rho"].view(), T = store_["T"].view(), w = store_["w"].view();
+      const double floor = gs_->options().rho_floor;
+      std::vector<double> flux;
+      for (int i = 1; i < g.n[0]; ++i) {
+        double sum = 0;
+        for (int j = 0; j < g.n[1]; ++j) {
+          auto eta = [&](int ii) {
+            return std::min(1.0, rho(ii, j, 0) / floor) * granular::transport(m, rho(ii, j, 0), T(ii, j, 0)).eta;
+          };
+          const double rf = g.face(0, i), ef = 0.5 * (eta(i - 1) + eta(i)), wf = 0.5 * (w(i - 1, j, 0) + w(i, j, 0));
+          sum += rf * rf * ef * ((w(i, j, 0) - w(i - 1, j, 0)) / g.h[0] - wf / rf);
+        }
+        flux.push_back(sum / g.n[1]);
+      }
+      if (!flux.empty()) {
+        const auto [lo, hi] = std::minmax_element(flux.begin(), flux.end());
+        double avg = 0;
+        for (double f : flux) avg += f / double(flux.size());
+        r.push_back({"angular_momentum_flux_spread", avg != 0 ? (*hi - *lo) / std::fabs(avg) : 0.0, "1"});
+        // 2 pi r^2 tau_r_theta: the torque per metre of height the beads exert (on the inner
+        // cylinder it is negative: they brake it) [N m / m].
+        r.push_back({"torque_per_height", 2 * pi * avg, "N"});
+      }
     }
     if (outlet_width_ > 0) {
       r.push_back({"outlet_width", outlet_width_, "m"});
@@ -363,6 +399,25 @@ class GranularModel final : public Model {
     double rho, T, P, PK, tau, gamma, P_mid, rho_mid;  // means; the shear's over the middle half
   };
   double mass() const { return volume_integral(store_["rho"].view(), grid_); }
+  // The mass initialise() puts in, without touching the fields (a restart's state is loaded).
+  double initial_mass() const {
+    const Grid g = grid_;
+    double lo[3] = {g.lo[0], g.lo[1], g.lo[2]}, hi[3] = {g.hi[0], g.hi[1], g.hi[2]};
+    for (std::size_t d = 0; d < fill_lo_.size(); ++d) { lo[d] = fill_lo_[d]; hi[d] = fill_hi_[d]; }
+    double m = 0.0;
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) {
+          const int c[3] = {i, j, k};
+          double f = 1.0;
+          for (int d = 0; d < g.dim; ++d) {
+            const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
+            f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
+          }
+          m += rho0_ * f * g.cell_volume(i, j, k);
+        }
+    return m;
+  }
   Sample sample(double t) const {
     const Grid g = grid_;
     const ConstView rho = store_["rho"].view(), T = store_["T"].view();
@@ -390,15 +445,29 @@ class GranularModel final : public Model {
     const granular::Material m = gs_->options().material;
     const ConstView rho = store_["rho"].view(), T = store_["T"].view(), P = store_["P"].view();
     const bool axi = g.axisymmetric();
-    const ConstView q = store_[axi ? (store_.has("w") ? "w" : "v") : "u"].view();
+    // The sheared component and its gradient direction: from the moving walls (Cartesian: the
+    // first wall pair with a tangential velocity; axisymmetric: the swirl across r).
+    int d = axi ? 0 : 1, comp = axi ? 2 : 0;
+    if (!axi)
+      for (int f = 0; f < 2 * g.dim; ++f) {
+        const auto& v = bc_.face[std::size_t(f)].velocity;
+        const int c = std::fabs(v[0]) >= std::fabs(v[1]) && std::fabs(v[0]) >= std::fabs(v[2]) ? 0 : std::fabs(v[1]) >= std::fabs(v[2]) ? 1 : 2;
+        if (bc_.face[std::size_t(f)].type == BcType::no_slip && v[std::size_t(c)] != 0.0) {
+          d = face_dir(f);
+          comp = c;
+          break;
+        }
+      }
+    const char* names[3] = {"u", "v", "w"};
+    const ConstView q = store_.has(names[comp]) ? store_[names[comp]].cview() : store_["u"].cview();
     Field eta_tmp("eta_tmp", "", g);
     const View eta = eta_tmp.view();
     parallel_for("granular_means_eta", cell_box(g.n), [=](int i, int j, int k) {
       eta(i, j, k) = granular::transport(m, rho(i, j, k), T(i, j, k)).eta;
     });
     double s[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-    const int d = axi ? 0 : 1;
     const int n = g.n[d];
+    const int dd[3] = {d == 0, d == 1, d == 2};
     for (int k = 0; k < g.n[2]; ++k)
       for (int j = 0; j < g.n[1]; ++j)
         for (int i = 0; i < g.n[0]; ++i) {
@@ -408,10 +477,10 @@ class GranularModel final : public Model {
           s[2] += V * rho(i, j, k) * T(i, j, k);
           s[3] += V * P(i, j, k);
           s[4] += V * granular::kinetic_pressure(m, rho(i, j, k), T(i, j, k));
-          const int c = d == 0 ? i : j;
+          const int c = d == 0 ? i : d == 1 ? j : k;
           if (c < n / 4 || c >= n - n / 4 || c == 0 || c == n - 1) continue;
-          double grad = axi ? (q(i + 1, j, k) - q(i - 1, j, k)) / (2 * g.h[0]) - q(i, j, k) / g.centre(0, i)
-                            : (q(i, j + 1, k) - q(i, j - 1, k)) / (2 * g.h[1]);
+          double grad = (q(i + dd[0], j + dd[1], k + dd[2]) - q(i - dd[0], j - dd[1], k - dd[2])) / (2 * g.h[d]);
+          if (axi) grad -= q(i, j, k) / g.centre(0, i);
           s[5] += V;
           s[6] += V * eta(i, j, k) * grad;
           s[7] += V * std::fabs(grad);
