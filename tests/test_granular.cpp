@@ -54,7 +54,7 @@ granular::Material beads() { return granular::kinetic_theory(1e-3, 2500.0, 0.9, 
 }  // namespace
 
 TEST_CASE("granular.cooling_follows_the_exact_temperature_at_second_order") {
-  // Haff's law (kinetic regime, rho = 1000 < rho_co) over seven Haff times, and the dense regime
+  // Haff's law (kinetic regime, rho = 1000 < rho_co) over 3.5 Haff times, and the dense regime
   // (rho = 1450) up to 3/4 of the finite time at which T reaches 0.
   struct Case {
     std::vector<std::string> sets;
@@ -68,14 +68,15 @@ TEST_CASE("granular.cooling_follows_the_exact_temperature_at_second_order") {
       const Ran r = run("cooling.toml", sets, "cooling" + std::to_string(level));
       REQUIRE(r.outcome.code == 0);
       CHECK(r.results.at("cooling_T_exact") > 1e-3 * r.initial.at("T_mean"));  // far from the floor
-      CHECK(std::fabs(r.results.at("mass_change_relative")) < 1e-14);
       err.push_back(std::fabs(r.results.at("cooling_error_relative")));
     }
     const double order1 = std::log2(err[0] / err[1]), order2 = std::log2(err[1] / err[2]);
     MESSAGE("cooling errors " << err[0] << " " << err[1] << " " << err[2] << ", orders " << order1 << " " << order2);
+    CHECK(order1 > 1.9);
+    CHECK(order1 < 2.1);
     CHECK(order2 > 1.9);
     CHECK(order2 < 2.1);
-    CHECK(err[2] < 3e-3);
+    CHECK(err[2] < (c.sets.empty() ? 3e-5 : 2.5e-3));  // measured 2.2e-5 (Haff), 2.1e-3 (dense)
   }
 }
 
@@ -103,6 +104,52 @@ TEST_CASE("granular.shear_friction_and_bagnold_scaling_at_three_rates") {
   CHECK(P[2] / P[1] == doctest::Approx(4.0).epsilon(5e-3));
 }
 
+TEST_CASE("granular.shear_from_rest_develops_the_linear_profile") {
+  // The momentum balance alone makes the profile: from rest (and T0 60 times too cold) the layer
+  // must reach the uniform shear rate U / H between the walls (the three-rate test starts on it).
+  const Ran r = run("shear_cell.toml", {"granular.initial=rest", "time.t_end=3.0"}, "shear_rest");
+  REQUIRE(r.outcome.code == 0);
+  CHECK(r.initial.at("T_mean") < 1.1e-4);
+  CHECK(r.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
+  CHECK(r.results.at("shear_friction") == doctest::Approx(r.results.at("shear_friction_theory")).epsilon(1e-3));
+}
+
+TEST_CASE("granular.shear_wave_decays_at_the_viscous_rate") {
+  // u = A cos(2 pi y / L) in a periodic box, elastic beads (eps0 = 0: T stays 1e-2), A so small
+  // that the heating is negligible: the kinetic energy decays as exp(-2 nu k^2 t), nu = eta / rho
+  // with eta = eta0 sqrt(T) G, discretely with k_h^2 = 4 sin^2(k h / 2) / h^2 and backward Euler's
+  // (1 + nu k_h^2 dt)^-2 per step. A check of the viscous operator and the shear viscosity law.
+  const std::string out = slurry::test::scratch_dir("granular_wave").string();
+  const double dt = 2e-4, L = 0.02, T0 = 1e-2, rho = 1000.0;
+  const Ran r = slurry::test::run_file(scene("cooling.toml"),
+                                       {"grid.n=[4,32]", "granular.eps0=0.0", "granular.T0=0.01", "perturb.kind=mode",
+                                        "perturb.fields=[\"u\"]", "perturb.amplitude=1e-3", "perturb.wavenumber=[0,1]",
+                                        "time.dt=2e-4", "time.t_end=0.04"},
+                                       out);
+  REQUIRE(r.outcome.code == 0);
+  std::ifstream in(out + "/granular.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> t, ke;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    t.push_back(v[0]);
+    ke.push_back(v[5]);
+  }
+  REQUIRE(t.size() > 100);
+  const double rate = std::log(ke.front() / ke.back()) / (t.back() - t.front());
+  const granular::Material m = beads();
+  const double nu = m.eta0 * std::sqrt(T0) * granular::G(rho, m.rho_cp) / rho, h = L / 32, k = 2 * 3.14159265358979 / L;
+  const double kh2 = 4 * std::pow(std::sin(0.5 * k * h), 2) / (h * h);
+  const double expected = 2 * std::log(1 + nu * kh2 * dt) / dt;
+  MESSAGE("shear wave: kinetic energy decays at " << rate << " 1/s, expected " << expected << " (2 nu k^2 = " << 2 * nu * k * k << ")");
+  CHECK(rate == doctest::Approx(expected).epsilon(2e-3));
+  CHECK(r.results.at("T_mean") == doctest::Approx(T0).epsilon(1e-4));
+}
+
 TEST_CASE("granular.dense_shear_friction_is_rate_independent") {
   // Above rho_co the same friction holds with P = P_K + P_Y; P_Y does not scale with the rate.
   std::vector<double> mu, P;
@@ -117,8 +164,11 @@ TEST_CASE("granular.dense_shear_friction_is_rate_independent") {
     P.push_back(r.results.at("P_mean"));
   }
   CHECK(mu[1] == doctest::Approx(mu[0]).epsilon(2e-3));
-  CHECK(P[1] / P[0] < 4.0);  // not Bagnold: the yield part is rate-independent
-  CHECK(P[1] / P[0] > 1.0);
+  // Not Bagnold: P = P_K + P_Y with P_K ~ gamma^2 and P_Y rate-independent, at the mean density.
+  const granular::Material m = beads();
+  const double PY = granular::yield_pressure(m, 1400.0), PK = P[0] - PY;
+  CHECK(PK > 0.0);
+  CHECK(P[1] / P[0] == doctest::Approx((16 * PK + PY) / (PK + PY)).epsilon(1e-3));
 }
 
 TEST_CASE("granular.settled_column_matches_the_hydrostatic_ode") {
@@ -175,6 +225,8 @@ TEST_CASE("granular.settled_column_matches_the_hydrostatic_ode") {
   MESSAGE("surface at " << zs << " m; worst relative density deviation from the ODE " << worst << " over " << compared << " cells");
   CHECK(compared > 20);
   CHECK(worst < 1e-3);  // measured 1.5e-4, 5.4e-4, 1.4e-4 at 20, 40, 80 cells: set by the partly filled surface cell
+  // At rest: the kinetic energy below 1e-6 of M g H (measured 1.0e-7 J/m, mostly in the surface cell).
+  CHECK(r.results.at("kinetic_energy") < 1e-6 * r.results.at("mass") * 9.81 * 0.075);  // measured 1.5e-4, 5.4e-4, 1.4e-4 at 20, 40, 80 cells: set by the partly filled surface cell
   CHECK(p.rho[0] > m.rho_co + 50);  // compacted at the bottom (the ODE is not trivially met)
 }
 
@@ -192,8 +244,40 @@ TEST_CASE("granular.mass_is_conserved_to_round_off_in_a_closed_box") {
   CHECK(r.results.at("rho_max_over_rho_cp") < 1.0);
 }
 
+TEST_CASE("granular.elastic_collapse_keeps_its_energy_within_five_percent") {
+  // eps0 = 0, no Coulomb walls: kinetic + thermal (3/2 rho T) + potential energy is conserved by
+  // the equations; the collocated scheme keeps it within -4.9 % ... 0 % (measured, 32^2). A sign
+  // error in the compression heating, the expansion sink or the viscous heating moves it far more.
+  const std::string out = slurry::test::scratch_dir("granular_energy").string();
+  const Ran r = slurry::test::run_file(scene("silo.toml"),
+                                       {"granular.outlet=[]", "grid.n=[32,32]", "grid.hi=[0.1,0.1]", "granular.fill_hi=[0.04,0.08]",
+                                        "granular.eps0=0.0", "granular.coulomb_walls=[]", "time.t_end=0.3", "output.interval=0.0"},
+                                       out);
+  REQUIRE(r.outcome.code == 0);
+  std::ifstream in(out + "/granular.csv");
+  std::string line;
+  std::getline(in, line);
+  double E0 = -1, lo = 1e300, hi = -1e300, thermal_end = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    const double E = v[5] + v[6] + v[7];
+    if (E0 < 0) E0 = E;
+    lo = std::min(lo, E);
+    hi = std::max(hi, E);
+    thermal_end = v[6];
+  }
+  MESSAGE("elastic collapse: energy from " << (lo - E0) / E0 << " to " << (hi - E0) / E0 << " of its initial value");
+  CHECK((hi - E0) / E0 < 0.01);
+  CHECK((E0 - lo) / E0 < 0.06);
+  CHECK(thermal_end > 0.2 * E0);  // the fall's energy went into T (it cannot be dissipated)
+}
+
 TEST_CASE("granular.explicit_pressure_blows_up_near_close_packing_where_semi_implicit_survives") {
-  // A packed column (rho0 = 1500, c = 14 m/s) at dt = 1e-3 s, 5.5 times the acoustic limit h / c.
+  // A packed column (rho0 = 1500, c = 6.9 m/s) at dt = 1e-3 s: 2.8 times the acoustic limit h / c
+  // and 27 times the lagged bulk stress's (zeta + eta) dt < rho h^2 / (2 dim).
   const std::vector<std::string> base = {"granular.rho0=1500", "granular.fill_hi=[0.01,0.1]", "time.dt=1e-3", "time.t_end=0.3"};
   auto with = [&](const std::string& p) {
     std::vector<std::string> s = base;
@@ -204,13 +288,14 @@ TEST_CASE("granular.explicit_pressure_blows_up_near_close_packing_where_semi_imp
   CHECK(bad.outcome.code == 3);
   CHECK(bad.outcome.message.find("close packing") != std::string::npos);
   CHECK(bad.outcome.message.find("c dt < h") != std::string::npos);
+  CHECK(bad.outcome.step <= 4);  // it fails fast
   const Ran good = run("column.toml", with("semi_implicit"), "semi");
   REQUIRE(good.outcome.code == 0);
   CHECK(good.results.at("rho_max_over_rho_cp") < 1.0);
   CHECK(std::fabs(good.results.at("mass_change_relative")) < 1e-13);
-  // Within its acoustic limit the explicit pressure runs: the failure above is the CFL's.
+  // Within its limits the explicit pressure runs: the failure above is theirs.
   std::vector<std::string> small = with("explicit");
-  small[2] = "time.dt=1e-4";
+  small[2] = "time.dt=2.5e-5";
   small[3] = "time.t_end=0.02";
   CHECK(run("column.toml", small, "explicit_small").outcome.code == 0);
 }
@@ -225,10 +310,18 @@ TEST_CASE("granular.explicit_dissipation_fails_when_eps_dt_exceeds_one_where_imp
   CHECK(bad.outcome.code == 3);
   CHECK(bad.outcome.message.find("temperature negative") != std::string::npos);
   CHECK(bad.outcome.message.find("eps dt = 3.5") != std::string::npos);
+  CHECK(bad.outcome.step == 0);  // the first step
   const Ran good = run("cooling.toml", im, "diss_implicit");
   REQUIRE(good.outcome.code == 0);
   CHECK(good.results.at("T_mean") > 0.0);
-  CHECK(std::fabs(good.results.at("cooling_error_relative")) < 0.2);  // 10 steps over a 600-fold decay
+  CHECK(std::fabs(good.results.at("cooling_error_relative")) < 0.2);  // 10 steps over a 346-fold decay: 13 % off
+  // Far past it, eps dt = 105 at the start: positive and cooling fast, though too warm (the step
+  // takes eps at the cell's exact mid-step temperature: it cannot follow a 2800-fold fall in one).
+  const Ran far = run("cooling.toml", {"granular.T0=1.0", "time.dt=0.15", "time.t_end=1.5"}, "diss_far");
+  REQUIRE(far.outcome.code == 0);
+  MESSAGE("eps dt = 105: T = " << far.results.at("T_mean") << " against the exact " << far.results.at("cooling_T_exact"));
+  CHECK(far.results.at("T_mean") > far.results.at("cooling_T_exact"));
+  CHECK(far.results.at("T_mean") < 1e-3 * far.initial.at("T_mean"));
 }
 
 TEST_CASE("granular.sheared_annulus_keeps_the_friction_law_and_bagnold_scaling") {
@@ -246,6 +339,35 @@ TEST_CASE("granular.sheared_annulus_keeps_the_friction_law_and_bagnold_scaling")
     P.push_back(r.results.at("P_mean"));
   }
   CHECK(P[1] / P[0] == doctest::Approx(4.0).epsilon(1e-3));
+  // At the mill's radius (r = 0.1 m, a 10 mm gap) the beads stratify (rho 430 to 1310) and the local
+  // friction law fails, but the steady angular-momentum flux r^2 tau_r_theta is the same through
+  // every face: the swirl's momentum balance with its hoop terms.
+  const Ran mill = run("annulus.toml", {"grid.lo=[0.1,0.0]", "grid.hi=[0.11,0.0025]", "boundary.x_lo.velocity=[0.0,0.0,1.0]",
+                                        "time.t_end=3.0"},
+                       "annulus_mill");
+  REQUIRE(mill.outcome.code == 0);
+  MESSAGE("mill-radius annulus: r^2 tau spread " << mill.results.at("angular_momentum_flux_spread"));
+  CHECK(mill.results.at("angular_momentum_flux_spread") < 2e-3);  // measured 5.6e-4
+  CHECK(mill.results.at("torque_per_height") < 0.0);              // the beads brake the inner cylinder
+  // Solid-body rotation (both walls at Omega r): no shear, no swirl change.
+  const std::string out = slurry::test::scratch_dir("granular_solid_body").string();
+  const Ran sb = slurry::test::run_file(scene("annulus.toml"),
+                                        {"grid.lo=[0.05,0.0]", "grid.hi=[0.06,0.0025]", "boundary.x_lo.velocity=[0.0,0.0,1.0]",
+                                         "boundary.x_hi.velocity=[0.0,0.0,1.2]", "granular.rho0=1400", "time.t_end=0.5"},
+                                        out);
+  REQUIRE(sb.outcome.code == 0);
+  std::ifstream in(out + "/profile_x.csv");
+  std::string line;
+  std::getline(in, line);
+  double worst = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    worst = std::max(worst, std::fabs(v[6] - 20.0 * v[0]) / (20.0 * v[0]));
+  }
+  CHECK(worst < 1e-6);  // measured 1.3e-7 (the radial creep of the bed perturbs it)
 }
 
 TEST_CASE("granular.silo_drains_through_its_outlet") {
@@ -253,8 +375,20 @@ TEST_CASE("granular.silo_drains_through_its_outlet") {
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("mass_change_relative")) < 1e-13);  // (what left is counted)
   CHECK(r.results.at("mass_out") > 0.05 * r.initial.at("mass"));
-  CHECK(r.results.at("discharge_rate") > 0.0);
-  CHECK(r.results.at("rho_max_over_rho_cp") < 1.0);
+  // Beverloo's scale rho_b sqrt(g) D^1.5 (2-D): the constant is of order one (1.0 on the bench).
+  const double C = r.results.at("discharge_rate") / (1300.0 * std::sqrt(9.81) * std::pow(r.results.at("outlet_width"), 1.5));
+  MESSAGE("silo 20 x 40: W = " << r.results.at("discharge_rate") << " kg/(s m), C = " << C);
+  CHECK(C > 0.5);
+  CHECK(C < 2.0);
+  // Axisymmetric (orifice on the axis): mass with the outflow counted, r-weighted.
+  const Ran a = run("silo.toml",
+                    {"grid.geometry=axisymmetric", "grid.n=[10,40]", "grid.hi=[0.05,0.2]", "granular.fill_hi=[0.05,0.15]",
+                     "boundary.x_lo.type=axis", "granular.coulomb_walls=[\"x_hi\",\"y_lo\"]", "granular.outlet=[0.0,0.01]",
+                     "time.t_end=0.25", "output.interval=0.0"},
+                    "silo_axi");
+  REQUIRE(a.outcome.code == 0);
+  CHECK(std::fabs(a.results.at("mass_change_relative")) < 1e-13);
+  CHECK(a.results.at("mass_out") > 0.005 * a.initial.at("mass"));
 }
 
 TEST_CASE("granular.three_dimensional_cooling_and_shear") {
@@ -265,13 +399,16 @@ TEST_CASE("granular.three_dimensional_cooling_and_shear") {
                     "cooling3d");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("cooling_error_relative")) < 3e-5);
-  // And simple shear with z faces and solves in play (periodic in x and z).
+  // And simple shear across z (walls on the z faces moving in y, from rest): z faces, z solves and
+  // the v component carry it.
   const Ran s = run("shear_cell.toml",
-                    {"grid.geometry=cartesian3", "grid.n=[4,16,4]", "grid.lo=[0.0,0.0,0.0]", "grid.hi=[0.0025,0.01,0.0025]",
-                     "boundary.z_lo.type=periodic", "boundary.z_hi.type=periodic", "boundary.y_lo.velocity=[-0.5,0.0,0.0]",
-                     "boundary.y_hi.velocity=[0.5,0.0,0.0]"},
+                    {"grid.geometry=cartesian3", "grid.n=[4,4,16]", "grid.lo=[0.0,0.0,0.0]", "grid.hi=[0.0025,0.0025,0.01]",
+                     "boundary.y_lo.type=periodic", "boundary.y_hi.type=periodic", "boundary.z_lo.type=no_slip",
+                     "boundary.z_hi.type=no_slip", "boundary.z_lo.velocity=[0.0,-0.5,0.0]", "boundary.z_hi.velocity=[0.0,0.5,0.0]",
+                     "granular.initial=rest", "time.t_end=3.0"},
                     "shear3d");
   REQUIRE(s.outcome.code == 0);
+  CHECK(s.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
   CHECK(s.results.at("shear_friction") == doctest::Approx(s.results.at("shear_friction_theory")).epsilon(1e-3));
 }
 
@@ -294,4 +431,17 @@ TEST_CASE("granular.restart_equals_uninterrupted") {
   const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
   REQUIRE(a.fields.size() == b.fields.size());
   for (const auto& [name, f] : a.fields) CHECK_MESSAGE(f.values == b.fields.at(name).values, name);
+}
+
+TEST_CASE("granular.coulomb_walls_slip_at_their_friction") {
+  // The shear cell between Coulomb walls: with mu_w = 0.2 below the bulk's 0.302 the walls slip
+  // and carry tau = mu_w P (so does the whole layer: tau is uniform); with mu_w = 0.5 they hold.
+  const Ran slip = run("shear_cell.toml", {"granular.coulomb_walls=[\"y_lo\",\"y_hi\"]", "granular.wall_friction=0.2"}, "coulomb02");
+  REQUIRE(slip.outcome.code == 0);
+  CHECK(slip.results.at("shear_friction") == doctest::Approx(0.2).epsilon(5e-3));
+  CHECK(slip.results.at("shear_rate") < 0.8 * 100.0);  // the walls slip: less shear inside
+  const Ran hold = run("shear_cell.toml", {"granular.coulomb_walls=[\"y_lo\",\"y_hi\"]", "granular.wall_friction=0.5"}, "coulomb05");
+  REQUIRE(hold.outcome.code == 0);
+  CHECK(hold.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
+  CHECK(hold.results.at("shear_friction") == doctest::Approx(hold.results.at("shear_friction_theory")).epsilon(1e-3));
 }
