@@ -1,6 +1,7 @@
 #include "apps/ns_scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -56,6 +57,11 @@ Schema ns_schema() {
   s.real("ns.steady_tol", 0.0, "1",
          "if > 0, stop once max|u^{n+1} - u^n| / dt < steady_tol U^2 / L (U, L: the scene's velocity and length scales)")
       .non_negative();
+  s.real_array("ns.solid_boxes", "[]", "m",
+                "solid cells: boxes [x0, y0, x1, y1, ...] (3-D: [x0, y0, z0, x1, y1, z1, ...]; axisymmetric (r, z): annuli or, "
+                "from r = 0, disks), cells whose centres lie inside any box are solid")
+      .length(0, 96);
+  s.real("ns.solid_omega", 0.0, "rad/s", "the solids' spin about the axis (axisymmetric with ns.swirl: u_theta = omega r inside them)");
   s.boolean("ns.centerlines", false,
             "write centerline_u.csv (y,u along the vertical centreline) and centerline_v.csv (x,v along the horizontal one) at the end");
   return s;
@@ -165,6 +171,7 @@ class NsModel final : public Model {
     if (centerlines_ && grid_.geometry != Geometry::cartesian2) scene.error("ns.centerlines", "centreline profiles are written for 2-D Cartesian grids");
     g_mag_ = std::sqrt(o.gravity[0] * o.gravity[0] + o.gravity[1] * o.gravity[1] + o.gravity[2] * o.gravity[2]);
     scene.throw_if_errors();
+    read_solids(scene, o);
     U_ref_ = std::max({tg_ ? U0_ : 0.0, wall_speed_, std::sqrt(g_mag_ * L_)});
     if (!(U_ref_ > 0)) U_ref_ = 1.0;
     if (scene.get_string("ns.solver_floor") == "auto") {
@@ -178,6 +185,55 @@ class NsModel final : public Model {
     }
     opt_ = o;
     ns_ = std::make_unique<NsStepper>(store_, bc_, o);
+    if (!solid_.empty()) ns_->set_solid(solid_, omega_);
+  }
+
+  // ns.solid_boxes and ns.solid_omega: the mask of solid cells (those whose centres lie in a box).
+  void read_solids(Scene& scene, const NsOptions& o) {
+    const auto b = scene.get_real_array("ns.solid_boxes");
+    omega_ = scene.get_real("ns.solid_omega");
+    if (b.empty()) {
+      if (omega_ != 0.0) scene.error("ns.solid_omega", "there are no solids (ns.solid_boxes) to spin");
+      scene.throw_if_errors();
+      return;
+    }
+    const int dim = grid_.dim, per = 2 * dim;
+    if (b.size() % std::size_t(per) != 0) scene.error("ns.solid_boxes", "needs " + std::to_string(per) + " numbers per box (its lower then upper corner)");
+    if (omega_ != 0.0 && !o.swirl) scene.error("ns.solid_omega", "a spinning solid needs grid.geometry = \"axisymmetric\" and ns.swirl = true");
+    if (o.two_fluid) scene.error("ns.solid_boxes", "solids are for one fluid so far (the mill's two fluids come with its issue)");
+    scene.throw_if_errors();
+    solid_.assign(grid_.cells(), 0);
+    std::size_t count = 0;
+    for (std::size_t q = 0; q + std::size_t(per) <= b.size(); q += std::size_t(per))
+      for (int k = 0; k < grid_.n[2]; ++k)
+        for (int j = 0; j < grid_.n[1]; ++j)
+          for (int i = 0; i < grid_.n[0]; ++i) {
+            const int c[3] = {i, j, k};
+            bool in = true;
+            for (int d = 0; d < dim; ++d) {
+              const double x = grid_.centre(d, c[d]);
+              in = in && x > b[q + std::size_t(d)] && x < b[q + std::size_t(dim + d)];
+            }
+            unsigned char& f = solid_[(std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i];
+            if (in && !f) ++count;
+            if (in) f = 1;
+          }
+    if (count == 0) scene.error("ns.solid_boxes", "holds no cell centre");
+    if (count == grid_.cells()) scene.error("ns.solid_boxes", "fills the whole domain");
+    scene.throw_if_errors();
+    // The fluid must be one connected region: a pocket the solids close off has a pressure that
+    // nothing determines (the projection's matrix is singular there).
+    const std::size_t pockets = fluid_regions();
+    if (pockets > 1)
+      scene.error("ns.solid_boxes", "the solids cut the fluid into " + std::to_string(pockets) +
+                                        " separate regions; on this grid they must leave it connected");
+    scene.throw_if_errors();
+    // A spinning solid drives the flow like a moving wall: its fastest point sets the velocity scale.
+    double rmax = 0;
+    for (int j = 0; j < grid_.n[1]; ++j)
+      for (int i = 0; i < grid_.n[0]; ++i)
+        if (solid_[std::size_t(j) * grid_.n[0] + i]) rmax = std::max(rmax, grid_.face(0, i + 1));
+    wall_speed_ = std::max(wall_speed_, std::fabs(omega_) * rmax);
   }
 
   std::string name() const override { return "ns"; }
@@ -233,7 +289,10 @@ class NsModel final : public Model {
     if (ns_->components() == 3) f.push_back("w");
     return f;
   }
-  void prepare() override { ns_->project_initial(); }
+  void prepare() override {
+    if (!solid_.empty()) ns_->set_solid(solid_, omega_);  // the initial state's solid cells at omega r
+    ns_->project_initial();
+  }
 
   void restarted(long long step) override {
     steps_ = long(step);
@@ -272,6 +331,7 @@ class NsModel final : public Model {
   void commit() override {
     ns_->commit();
     ++steps_;
+    if (opt_.swirl) torque_.push_back({t_next_, torques()});
     residual_ = ns_->last_change_rate() * L_ / (U_ref_ * U_ref_);
     if (front_a_ > 0) front_.push_back({t_next_, front_position()});
   }
@@ -298,6 +358,14 @@ class NsModel final : public Model {
     taylor_green_results(t, r);
     cavity_results(r);
     couette_results(r);
+    if (opt_.swirl) {
+      const Torques q = torques();
+      r.push_back({"torque_solids", q.on[6], "N m"});
+      r.push_back({"torque_solids_z_faces", q.on[7], "N m"});
+      r.push_back({"power_solids", -omega_ * q.on[6], "W"});  // what drives them against the fluid
+      for (int f = 0; f < 4; ++f)
+        if (bc_.face[std::size_t(f)].type == BcType::no_slip) r.push_back({std::string("torque_") + face_name(f), q.on[f], "N m"});
+    }
     developed_flow_results(r);
     if (opt_.two_fluid) {
       const Grid g = grid_;
@@ -315,6 +383,14 @@ class NsModel final : public Model {
   }
 
   void write_files(const std::string& dir) override {
+    if (opt_.swirl && !torque_.empty()) {
+      std::ostringstream o;
+      o.precision(10);
+      o << "t,torque_solids,torque_x_lo,torque_x_hi,torque_y_lo,torque_y_hi,power_solids\n";
+      for (const auto& [t, q] : torque_)
+        o << t << "," << q.on[6] << "," << q.on[0] << "," << q.on[1] << "," << q.on[2] << "," << q.on[3] << "," << -omega_ * q.on[6] << "\n";
+      write_text_atomic(dir + "/torque.csv", o.str());
+    }
     if (centerlines_) {
       std::vector<double> ys, us, xs, vs;
       centerline(0, ys, us);
@@ -465,6 +541,91 @@ class NsModel final : public Model {
     r.push_back({"developed_pressure_gradient_exact", exact_grad, "Pa/m"});
   }
 
+  // The number of face-connected regions of fluid cells (periodic faces connect across).
+  std::size_t fluid_regions() const {
+    const Grid& g = grid_;
+    const std::array<int, 3> n = g.n;
+    std::vector<int> label(g.cells(), -1);
+    auto id = [&](int i, int j, int k) { return (std::size_t(k) * n[1] + j) * n[0] + i; };
+    std::size_t regions = 0;
+    std::vector<std::array<int, 3>> stack;
+    for (int k = 0; k < n[2]; ++k)
+      for (int j = 0; j < n[1]; ++j)
+        for (int i = 0; i < n[0]; ++i) {
+          if (solid_[id(i, j, k)] || label[id(i, j, k)] >= 0) continue;
+          label[id(i, j, k)] = int(regions);
+          stack.push_back({i, j, k});
+          while (!stack.empty()) {
+            const auto c = stack.back();
+            stack.pop_back();
+            for (int d = 0; d < g.dim; ++d)
+              for (int step : {-1, 1}) {
+                auto m = c;
+                m[std::size_t(d)] += step;
+                if (m[std::size_t(d)] < 0 || m[std::size_t(d)] >= n[std::size_t(d)]) {
+                  if (!bc_.periodic(d)) continue;
+                  m[std::size_t(d)] = (m[std::size_t(d)] + n[std::size_t(d)]) % n[std::size_t(d)];
+                }
+                const std::size_t q = id(m[0], m[1], m[2]);
+                if (solid_[q] || label[q] >= 0) continue;
+                label[q] = int(regions);
+                stack.push_back(m);
+              }
+          }
+          ++regions;
+        }
+    return regions;
+  }
+
+  // The axial torque [N m] the fluid exerts on each no-slip face (x_lo, x_hi, y_lo, y_hi: on[0..3])
+  // and on the solids (on[6]), from the swirl's wall shear stress as the implicit solve has it: the
+  // half-cell coupling tau = 2 mu (u_theta - u_wall) / h on every face between the fluid and a wall
+  // or solid, times the face's area (a full annulus) and its radius. An axisymmetric pressure has
+  // no theta gradient, so it exerts no torque.
+  struct Torques {
+    std::array<double, 8> on{};  // [7]: the solids' part through their z-normal faces (a disk's faces, not its rim)
+  };
+  Torques torques() const {
+    Torques out;
+    const Grid& g = grid_;
+    const ConstView w = store_["w"].view();
+    const bool masks = !solid_.empty();
+    auto solid = [&](int i, int j) {
+      return masks && i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[std::size_t(j) * g.n[0] + i];
+    };
+    const double mu = opt_.mu;
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (solid(i, j)) continue;
+        const double wc = w(i, j, 0);
+        for (int d = 0; d < 2; ++d)
+          for (int side = 0; side < 2; ++side) {
+            const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+            const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
+            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i);
+            const double A = g.face_area(d, fi, fj, 0);
+            const bool boundary = d == 0 ? (ni < 0 || ni >= g.n[0]) : (nj < 0 || nj >= g.n[1]);
+            int slot = -1;
+            double wall = 0.0;
+            if (boundary) {
+              const int f = 2 * d + side;
+              if (bc_.face[std::size_t(f)].type != BcType::no_slip) continue;
+              slot = f;
+              wall = bc_.face[std::size_t(f)].velocity[2];
+            } else if (solid(ni, nj)) {
+              slot = 6;
+              wall = omega_ * rf;
+            } else {
+              continue;
+            }
+            const double t = 2.0 * mu * (wc - wall) / g.h[d] * A * rf;
+            out.on[std::size_t(slot)] += t;
+            if (slot == 6 && d == 1) out.on[7] += t;
+          }
+      }
+    return out;
+  }
+
   // Circular Couette flow: swirl between two no-slip cylinders (walls at x_lo, x_hi turning at
   // their velocity[2]), periodic in z: u_theta = A r + B / r.
   void couette_results(std::vector<Result>& r) const {
@@ -492,6 +653,9 @@ class NsModel final : public Model {
   long unconverged_viscous_ = 0, steps_ = 0, pressure_iterations_ = 0, explicit_viscous_steps_ = 0;
   std::vector<double> liquid_lo_, liquid_hi_;
   std::vector<std::pair<double, double>> front_;
+  std::vector<unsigned char> solid_;   // solid cells (empty: none)
+  double omega_ = 0.0;                 // their spin [rad/s]
+  std::vector<std::pair<double, Torques>> torque_;  // the torque time series (swirl grids)
   SolveStats last_;
   std::unique_ptr<NsStepper> ns_;
 };

@@ -280,3 +280,38 @@ TEST_CASE("ns.cheap_steps_keep_the_answer") {
   CHECK(couette.results.at("explicit_viscosity_steps") == 0);
   CHECK(couette.results.at("couette_error_max") < 1e-3);
 }
+
+TEST_CASE("ns.enclosed_rotating_disk_torque") {
+  // A disk (a = 0.1 m, 2.5 mm thick) spinning at 1 rad/s in a closed housing with axial gaps
+  // s = 5 mm (G = s/a = 0.05), at Re = Omega a^2 / nu = 10 and 100: Daily & Nece's laminar regime I
+  // (merged boundary layers: a Couette profile across each gap), where the faces' torque is
+  // pi mu Omega a^4 / s and C_M = 2 T / (rho Omega^2 a^5) = 2 pi / (G Re) without the rim.
+  const double a = 0.1, s = 0.005, Om = 1.0, G = s / a;
+  std::vector<double> cm;
+  for (double mu : {1e-3, 1e-4}) {
+    const Run r = run_scene_file("rotating_disk.toml", {"ns.mu=" + std::to_string(mu)}, "disk" + std::to_string(int(1e-2 / mu)));
+    REQUIRE(r.outcome.code == exit_ok);
+    const double T = r.results.at("torque_solids"), Tz = r.results.at("torque_solids_z_faces");
+    const double walls = r.results.at("torque_x_hi") + r.results.at("torque_y_lo") + r.results.at("torque_y_hi");
+    const double Re = Om * a * a / mu;  // rho = 1
+    const double CM = 2 * std::fabs(T) / (Om * Om * std::pow(a, 5));
+    MESSAGE("Re " << Re << ": C_M " << CM << ", regime I 2 pi/(G Re) = " << 2 * pi / (G * Re) << "; faces " << Tz << " against "
+                  << -pi * mu * Om * std::pow(a, 4) / s << " N m; walls " << walls);
+    CHECK(T < 0.0);                                        // the fluid brakes the disk
+    CHECK(r.results.at("power_solids") == doctest::Approx(-Om * T).epsilon(1e-12));
+    CHECK(std::fabs(T + walls) < 0.01 * std::fabs(T));     // steady: the housing takes all of it (0.2 %)
+    CHECK(Tz == doctest::Approx(-pi * mu * Om * std::pow(a, 4) / s).epsilon(0.08));  // measured +5.6 %
+    CHECK(CM * G * Re / (2 * pi) > 1.10);                  // the rim and the edges add 15 %
+    CHECK(CM * G * Re / (2 * pi) < 1.22);
+    cm.push_back(CM * Re);
+  }
+  CHECK(cm[1] == doctest::Approx(cm[0]).epsilon(0.01));   // C_M ~ 1 / Re in regime I
+  // A disk reaching the housing's wall seals the gap below it off: refused, not a singular solve.
+  std::string why;
+  try {
+    load_scene_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/rotating_disk.toml", {"ns.solid_boxes=[0.0,0.005,0.106,0.0075]"});
+  } catch (const SceneError& e) {
+    for (const auto& p : e.problems()) why += p;
+  }
+  CHECK(why.find("cut the fluid into 2 separate regions") != std::string::npos);
+}
