@@ -118,9 +118,13 @@ class GranularModel final : public Model {
       if (!(outlet[0] < outlet[1])) scene.error("granular.outlet", "needs x0 < x1");
       if (bc_.face[y_lo].type != BcType::no_slip)
         scene.error("granular.outlet", "the outlet is cut into a wall: boundary.y_lo must be no_slip (optionally a Coulomb wall)");
-      // The cells whose centres lie in [x0, x1].
-      o.outlet_lo = std::max(0, int(std::ceil((outlet[0] - grid_.lo[0]) / grid_.h[0] - 0.5)));
-      o.outlet_hi = std::min(grid_.n[0], int(std::floor((outlet[1] - grid_.lo[0]) / grid_.h[0] - 0.5)) + 1);
+      // The cells whose centres lie in [x0, x1] (clamped in floating point before the cast: a
+      // value far outside the grid does not fit an int; the fuzzer's huge numbers found it).
+      const double n0 = grid_.n[0];
+      const double first = std::clamp(std::ceil((outlet[0] - grid_.lo[0]) / grid_.h[0] - 0.5), 0.0, n0);
+      const double last = std::clamp(std::floor((outlet[1] - grid_.lo[0]) / grid_.h[0] - 0.5) + 1.0, 0.0, n0);
+      o.outlet_lo = std::isfinite(first) ? int(first) : 0;
+      o.outlet_hi = std::isfinite(last) ? int(last) : 0;
       if (o.outlet_hi <= o.outlet_lo) scene.error("granular.outlet", "holds no cell centre: the orifice is narrower than a cell");
       outlet_width_ = (o.outlet_hi - o.outlet_lo) * grid_.h[0];
     } else if (outlet.size() == 1) {
