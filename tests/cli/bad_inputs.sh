@@ -38,8 +38,12 @@ expect 0 "the scene the bad bytes go into is valid" -- "$SLURRY" check "$valid"
 bad nul_line '\000\001\002\377\376\000\n'
 bad nul_in_value 'title2 = "a\000b"\n'
 bad nul_first '\000' before
-{ cat "$valid"; head -c 65536 "$SLURRY"; } >"$WORK/elf.toml"     # an executable's first 64 KiB
-check_file "$WORK/elf.toml" "TOML syntax error"
+# An executable's first 64 KiB (the binary under test, so its bytes change with every build): the
+# parser refuses them by its syntax check or, where they happen to open more than 256 nested
+# tables first (the Sanitize build's bytes did), by its nesting guard. Either is the parser's own
+# refusal with the file and line.
+{ cat "$valid"; head -c 65536 "$SLURRY"; } >"$WORK/elf.toml"
+check_file "$WORK/elf.toml" 'TOML syntax error\|nest more than 256 levels deep'
 bad utf8_string 'title2 = "\303\050"\n'                # a lead byte without its continuation
 bad utf8_key '\377key = 1\n'
 bad utf8_overlong '# \300\257\n'                       # an overlong '/' in a comment
