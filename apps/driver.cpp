@@ -52,17 +52,6 @@ std::string snapshot_name(int index) {
   return buf;
 }
 
-std::string cell_text(const Grid& g, const std::array<int, 3>& c) {
-  std::ostringstream o;
-  o.precision(6);
-  o << "cell (" << c[0] << ", " << c[1];
-  if (g.dim == 3) o << ", " << c[2];
-  o << ") at " << (g.axisymmetric() ? "(r, z)" : g.dim == 3 ? "(x, y, z)" : "(x, y)") << " = ("
-    << g.centre(0, c[0]) << ", " << g.centre(1, c[1]);
-  if (g.dim == 3) o << ", " << g.centre(2, c[2]);
-  o << ") m";
-  return o.str();
-}
 
 std::string num(double v) {
   std::ostringstream o;

@@ -197,13 +197,7 @@ class GranularModel final : public Model {
     const View rho = store_["rho"].view(), T = store_["T"].view();
     const double r0 = rho0_, T0 = T0_;
     parallel_for("granular_initial", cell_box(g.n), [=](int i, int j, int k) {
-      const int c[3] = {i, j, k};
-      double f = 1.0;  // the cell's overlap with the fill box
-      for (int d = 0; d < g.dim; ++d) {
-        const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
-        f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
-      }
-      rho(i, j, k) = r0 * f;
+      rho(i, j, k) = r0 * box_overlap(g, lo, hi, i, j, k);
       T(i, j, k) = T0;
     });
     if (shear_start_) {
@@ -411,15 +405,7 @@ class GranularModel final : public Model {
     double m = 0.0;
     for (int k = 0; k < g.n[2]; ++k)
       for (int j = 0; j < g.n[1]; ++j)
-        for (int i = 0; i < g.n[0]; ++i) {
-          const int c[3] = {i, j, k};
-          double f = 1.0;
-          for (int d = 0; d < g.dim; ++d) {
-            const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
-            f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
-          }
-          m += rho0_ * f * g.cell_volume(i, j, k);
-        }
+        for (int i = 0; i < g.n[0]; ++i) m += rho0_ * box_overlap(g, lo, hi, i, j, k) * g.cell_volume(i, j, k);
     return m;
   }
   Sample sample(double t) const {

@@ -267,15 +267,7 @@ class NsModel final : public Model {
       const View a = store_["alpha"].view();
       double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
       for (int d = 0; d < g.dim; ++d) { lo[d] = liquid_lo_[std::size_t(d)]; hi[d] = liquid_hi_[std::size_t(d)]; }
-      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) {
-        const int c[3] = {i, j, k};
-        double f = 1.0;
-        for (int d = 0; d < g.dim; ++d) {
-          const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
-          f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
-        }
-        a(i, j, k) = f;
-      });
+      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) { a(i, j, k) = box_overlap(g, lo, hi, i, j, k); });
       liquid0_ = liquid_volume();
       if (g.dim == 2 && !g.axisymmetric()) {
         front_a_ = liquid_hi_[0] - liquid_lo_[0];

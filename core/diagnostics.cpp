@@ -1,6 +1,7 @@
 #include "core/diagnostics.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <limits>
 
 #include "core/parallel.hpp"
@@ -61,6 +62,18 @@ double volume_integral(ConstView f, const Grid& grid) {
   const Grid g = grid;
   return parallel_reduce("volume_integral", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
                          [=](int i, int j, int k) { return f(i, j, k) * g.cell_volume(i, j, k); });
+}
+
+std::string cell_text(const Grid& g, const std::array<int, 3>& c) {
+  std::ostringstream o;
+  o.precision(6);
+  o << "cell (" << c[0] << ", " << c[1];
+  if (g.dim == 3) o << ", " << c[2];
+  o << ") at " << (g.axisymmetric() ? "(r, z)" : g.dim == 3 ? "(x, y, z)" : "(x, y)") << " = ("
+    << g.centre(0, c[0]) << ", " << g.centre(1, c[1]);
+  if (g.dim == 3) o << ", " << g.centre(2, c[2]);
+  o << ") m";
+  return o.str();
 }
 
 }  // namespace slurry

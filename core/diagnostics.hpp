@@ -23,4 +23,8 @@ FieldHealth field_health(ConstView f, const Grid& grid);
 // the full annulus on axisymmetric grids]: mass and volume budgets.
 double volume_integral(ConstView f, const Grid& grid);
 
+// "cell (i, j) at (x, y) = (..., ...) m" (r, z on axisymmetric grids; three of each in 3-D): where
+// a message points.
+std::string cell_text(const Grid& g, const std::array<int, 3>& c);
+
 }  // namespace slurry

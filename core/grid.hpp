@@ -12,6 +12,7 @@
 //
 // The struct is trivially copyable so kernels capture it by value.
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <type_traits>
@@ -90,5 +91,17 @@ struct Grid {
 };
 
 static_assert(std::is_trivially_copyable_v<Grid>, "kernels capture Grid by value");
+
+// The fraction of cell (i, j, k) inside the box [lo, hi] (per active direction; exact for an
+// axis-aligned box in the index space, as a scene's initial fill needs).
+inline double box_overlap(const Grid& g, const double (&lo)[3], const double (&hi)[3], int i, int j, int k) noexcept {
+  const int c[3] = {i, j, k};
+  double f = 1.0;
+  for (int d = 0; d < g.dim; ++d) {
+    const double a0 = g.face(d, c[d]), a1 = a0 + g.h[d];
+    f *= std::max(0.0, std::min(a1, hi[d]) - std::max(a0, lo[d])) / g.h[d];
+  }
+  return f;
+}
 
 }  // namespace slurry

@@ -80,4 +80,36 @@ inline double outflow_rate(const Grid& g, ConstView ux, ConstView uy, ConstView 
   return out / g.cell_volume(i, j, k);
 }
 
+// The upwind mass flux of a face: u q with q from the side the velocity comes from (q_lo the
+// low cell's value, q_hi the high cell's).
+inline double upwind_flux(double u, double q_lo, double q_hi) noexcept { return u * (u >= 0.0 ? q_lo : q_hi); }
+
+// What enters cell (i, j, k) through its faces with the face mass fluxes F (per area, on the low
+// face of each cell): rate = sum_in A |F| / V [kg/(m^3 s)] and carried = the same sum weighted by
+// the upwind neighbour's q. The implicit upwind update of a transported q then reads
+//   (rho / dt + rate) q' = rho q / dt + carried,
+// a convex combination, bounded at any density ratio.
+struct Inflow {
+  double rate, carried;
+};
+inline Inflow upwind_inflow(const Grid& g, const ConstView (&F)[3], ConstView q, int i, int j, int k) noexcept {
+  const double V = g.cell_volume(i, j, k);
+  Inflow in{0.0, 0.0};
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const double flo = F[d](i, j, k), fhi = F[d](i + di, j + dj, k + dk);
+    if (flo > 0) {
+      const double w = g.face_area(d, i, j, k) * flo / V;
+      in.rate += w;
+      in.carried += w * q(i - di, j - dj, k - dk);
+    }
+    if (fhi < 0) {
+      const double w = -g.face_area(d, i + di, j + dj, k + dk) * fhi / V;
+      in.rate += w;
+      in.carried += w * q(i + di, j + dj, k + dk);
+    }
+  }
+  return in;
+}
+
 }  // namespace slurry

@@ -6,12 +6,15 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
 #include "core/profile.hpp"
+#include "kernels/advection_kernels.hpp"
 #include "kernels/divergence.hpp"
 #include "kernels/hoop_terms.hpp"
 #include "kernels/strain_rate.hpp"
 #include "kernels/viscous_kernels.hpp"
+#include "solvers/velocity_solve_bc.hpp"
 
 namespace slurry {
 
@@ -24,15 +27,6 @@ struct Extreme {
 };
 Extreme lower(Extreme a, Extreme b) { return b.v < a.v ? b : a; }
 Extreme upper(Extreme a, Extreme b) { return b.v > a.v ? b : a; }
-
-std::string cell_words(const Grid& g, int i, int j, int k) {
-  char buf[160];
-  if (g.dim == 3)
-    std::snprintf(buf, sizeof buf, "cell (%d, %d, %d) at (%.4g, %.4g, %.4g) m", i, j, k, g.centre(0, i), g.centre(1, j), g.centre(2, k));
-  else
-    std::snprintf(buf, sizeof buf, "cell (%d, %d) at (%.4g, %.4g) m", i, j, g.centre(0, i), g.centre(1, j));
-  return buf;
-}
 
 // x / (1 - exp(-x)) for x >= 0 (1 at 0): rho / phi = (rho / dt) q(eps dt) in the exponential
 // dissipation step; finite for any x (expm1(-x) -> -1).
@@ -134,30 +128,10 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
                                          ? PoissonBcType::periodic : PoissonBcType::neumann;
   solvers_->pressure = std::make_unique<Multigrid>(solvers_->grid, scalar_bc, so);
   solvers_->temperature = std::make_unique<Multigrid>(solvers_->grid, scalar_bc, so);
-  const bool outlet = opt_.outlet_hi > opt_.outlet_lo;
-  for (int c = 0; c < nc_; ++c) {
-    PoissonBc pb;
-    std::array<double, 6> data{};
-    for (int f = 0; f < 6; ++f) {
-      const int e = face_dir(f);
-      const FaceBc& b = bc_.face[std::size_t(f)];
-      const bool normal = c == e && c < g.dim;
-      PoissonBcType t = PoissonBcType::neumann;
-      if (e >= g.dim || b.type == BcType::periodic) t = PoissonBcType::periodic;
-      else if (b.type == BcType::no_slip && !opt_.coulomb[std::size_t(f)] && !(outlet && f == y_lo)) {
-        // (Coulomb walls and the outlet's face couple cell by cell: wall_coupling below.)
-        t = PoissonBcType::dirichlet;
-        data[std::size_t(f)] = normal ? 0.0 : (c < g.dim ? b.velocity[std::size_t(c)] : b.velocity[2]);
-      } else if (b.type == BcType::free_slip && normal) t = PoissonBcType::dirichlet;
-      pb.face[std::size_t(f)] = t;
-    }
-    solvers_->velocity.push_back(std::make_unique<Multigrid>(solvers_->grid, pb, so));
-    for (int f = 0; f < 2 * g.dim; ++f)
-      if (pb.face[std::size_t(f)] == PoissonBcType::dirichlet && data[std::size_t(f)] != 0.0) {
-        const double v = data[std::size_t(f)];
-        solvers_->velocity.back()->set_boundary_data(f, [v](double, double, double) { return v; });
-      }
-  }
+  // Coulomb walls and the outlet's floor couple cell by cell (the predictor's wall terms).
+  std::array<bool, 6> cell_by_cell = opt_.coulomb;
+  if (opt_.outlet_hi > opt_.outlet_lo) cell_by_cell[y_lo] = true;
+  for (int c = 0; c < nc_; ++c) solvers_->velocity.push_back(make_velocity_solver(solvers_->grid, bc_, c, so, cell_by_cell));
 }
 
 GranularStepper::~GranularStepper() = default;
@@ -183,8 +157,7 @@ void GranularStepper::fill_state_ghosts(const std::string& rho, const std::strin
   }
 }
 
-// P, eta, zeta, lambda, c^2 = dP/drho at (rho, T), with ghosts; face viscosities; the cells'
-// mean face acceleration g - grad P / rho_f (acc_*).
+// P, eta, zeta, lambda, c^2 = dP/drho at (rho, T), with ghosts.
 void GranularStepper::properties(const std::string& rho_name, const std::string& T_name) {
   const profile::Scope scope("granular: properties");
   const Grid g = s_.grid();
@@ -206,6 +179,14 @@ void GranularStepper::properties(const std::string& rho_name, const std::string&
     c2(i, j, k) = granular::pressure_density_derivative(m, r, t);
   });
   for (const char* n : {"P", "eta", "zeta", "lambda"}) fill_ghosts(vw(field(n)), g, bc_, FieldRole::scalar);
+}
+
+// From the state's properties: the face viscosities, and the cells' face forces g - grad P / rho_f
+// (acc_*), with the explicit scheme's lagged bulk stress in P.
+void GranularStepper::momentum_forces() {
+  const profile::Scope scope("granular: momentum forces");
+  const Grid g = s_.grid();
+  const ConstView rho = cv(field("rho")), P = cv(field("P")), eta = cv(field("eta")), zeta = cv(field("zeta"));
   if (opt_.pressure == GranularPressure::explicit_update) {
     // The explicit scheme lags the bulk stress (zeta + eta) div v too (the semi-implicit one
     // takes it with its pressure correction): the momentum sees P - (zeta + eta) div U^n.
@@ -293,6 +274,7 @@ void GranularStepper::step(double dt) {
   stats_ = GranularStepStats{};
   fill_state_ghosts(field("rho"), field("T"), vel_);
   properties(field("rho"), field("T"));
+  momentum_forces();
   predictor(dt);
   face_velocities(dt);
   // The linearised equation of state underestimates the stiffening of the convex P(rho): a cell
@@ -317,6 +299,20 @@ void GranularStepper::step(double dt) {
   }
 }
 
+// The mass fluxes rho_up U of the face velocities `faces` (upwind density rho^n) into F_x/y/z.
+void GranularStepper::mass_fluxes(const std::vector<std::string>& faces) {
+  const Grid g = s_.grid();
+  const ConstView rho = cv(field("rho"));
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView U = cv(faces[std::size_t(d)]);
+    const View F = vw(flux_[std::size_t(d)]);
+    parallel_for("granular_mass_flux", face_box(g.n, d), [=](int i, int j, int k) {
+      F(i, j, k) = upwind_flux(U(i, j, k), rho(i - di, j - dj, k - dk), rho(i, j, k));
+    });
+  }
+}
+
 // Velocity predictor: per component c,
 //   (rho~/dt + sum_in w + hoop + walls) v* - div(eta grad v*) = rho~ v^n / dt + sum_in w v_up
 //       + rho~ (acc + hoop inertia) + explicit rest of div(2 eta kappa) + the walls' pull,
@@ -326,15 +322,7 @@ void GranularStepper::predictor(double dt) {
   const Grid g = s_.grid();
   const ConstView rho = cv(field("rho")), P = cv(field("P")), eta = cv(field("eta"));
   // The mass fluxes of the state's face velocities (upwind density).
-  for (int d = 0; d < g.dim; ++d) {
-    const int di = d == 0, dj = d == 1, dk = d == 2;
-    const ConstView U = cv(faces_[std::size_t(d)]);
-    const View F = vw(flux_[std::size_t(d)]);
-    parallel_for("granular_flux_old", face_box(g.n, d), [=](int i, int j, int k) {
-      const double u = U(i, j, k);
-      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
-    });
-  }
+  mass_fluxes(faces_);
   const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
   const viscous::FaceMu mu{cv(field("eta_x")), cv(field("eta_y")), g.dim == 3 ? cv(field("eta_z")) : ConstView{}};
   ConstView v[3] = {cv(vel_[0]), cv(vel_[1]), nc_ > 2 ? cv(vel_[2]) : ConstView{}};
@@ -363,22 +351,9 @@ void GranularStepper::predictor(double dt) {
     const int comp = c < g.dim ? c : 2;  // the wall velocity's entry
     parallel_for("granular_predictor_rhs", cell_box(g.n), [=](int i, int j, int k) {
       const double V = g.cell_volume(i, j, k), rc = std::max(rho(i, j, k), floor);
-      double win = 0.0, wq = 0.0;
       const ConstView F[3] = {Fx, Fy, Fz};
-      for (int d = 0; d < g.dim; ++d) {
-        const int di = d == 0, dj = d == 1, dk = d == 2;
-        const double flo = F[d](i, j, k), fhi = F[d](i + di, j + dj, k + dk);
-        if (flo > 0) {
-          const double w = g.face_area(d, i, j, k) * flo / V;
-          win += w;
-          wq += w * vc(i - di, j - dj, k - dk);
-        }
-        if (fhi < 0) {
-          const double w = -g.face_area(d, i + di, j + dj, k + dk) * fhi / V;
-          win += w;
-          wq += w * vc(i + di, j + dj, k + dk);
-        }
-      }
+      const Inflow in = upwind_inflow(g, F, vc, i, j, k);
+      const double win = in.rate, wq = in.carried;
       double force = c < g.dim ? rc * acc(i, j, k) : 0.0;
       double rest = 0.0;
       if (c < g.dim) rest = viscous::gradient_remainder(g, eta, v, c, i, j, k);
@@ -474,15 +449,7 @@ void GranularStepper::pressure_correction(double dt) {
   const double floor = opt_.rho_floor;
   Solvers& sv = *solvers_;
   // The predicted mass fluxes rho_up U* and the density they would leave, rho*.
-  for (int d = 0; d < g.dim; ++d) {
-    const int di = d == 0, dj = d == 1, dk = d == 2;
-    const ConstView U = cv(faces_next_[std::size_t(d)]);
-    const View F = vw(flux_[std::size_t(d)]);
-    parallel_for("granular_flux_predicted", face_box(g.n, d), [=](int i, int j, int k) {
-      const double u = U(i, j, k);
-      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
-    });
-  }
+  mass_fluxes(faces_next_);
   {
     const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
     const View rs = vw(field("rho_star"));
@@ -560,15 +527,7 @@ void GranularStepper::pressure_correction(double dt) {
 void GranularStepper::mass_update(double dt) {
   const Grid g = s_.grid();
   const ConstView rho = cv(field("rho"));
-  for (int d = 0; d < g.dim; ++d) {
-    const int di = d == 0, dj = d == 1, dk = d == 2;
-    const ConstView U = cv(faces_next_[std::size_t(d)]);
-    const View F = vw(flux_[std::size_t(d)]);
-    parallel_for("granular_flux", face_box(g.n, d), [=](int i, int j, int k) {
-      const double u = U(i, j, k);
-      F(i, j, k) = u * (u >= 0 ? rho(i - di, j - dj, k - dk) : rho(i, j, k));
-    });
-  }
+  mass_fluxes(faces_next_);
   const ConstView Fx = cv(flux_[0]), Fy = cv(flux_[1]), Fz = g.dim == 3 ? cv(flux_[2]) : ConstView{};
   const View rn = vw(field("rho__next"));
   parallel_for("granular_mass", cell_box(g.n), [=](int i, int j, int k) {
@@ -596,7 +555,7 @@ void GranularStepper::mass_update(double dt) {
   char buf[320];
   if (!(hi.v < rcp)) {
     std::snprintf(buf, sizeof buf, "granular density reached close packing: rho = %.6g kg/m^3 >= rho_cp = %.6g at %s", hi.v, rcp,
-                  cell_words(g, hi.i, hi.j, hi.k).c_str());
+                  cell_text(g, {hi.i, hi.j, hi.k}).c_str());
     problem_ = buf;
     if (opt_.pressure == GranularPressure::explicit_update)
       problem_ += " (the explicit granular pressure needs c dt < h and (zeta + eta) dt < rho h^2 / (2 dim); granular.pressure = \"semi_implicit\" does not)";
@@ -604,7 +563,7 @@ void GranularStepper::mass_update(double dt) {
       problem_ += " (the linearised pressure step overshot: reduce time.cfl)";
   } else if (!(lo.v >= 0)) {
     std::snprintf(buf, sizeof buf, "granular density negative: rho = %.6g kg/m^3 at %s (the advective CFL was exceeded)", lo.v,
-                  cell_words(g, lo.i, lo.j, lo.k).c_str());
+                  cell_text(g, {lo.i, lo.j, lo.k}).c_str());
     problem_ = buf;
   }
 }
@@ -712,22 +671,9 @@ void GranularStepper::temperature(double dt) {
       return;
     }
     // Upwind inflow of T with the step's mass fluxes.
-    double win = 0.0, wq = 0.0;
     const ConstView F[3] = {Fx, Fy, Fz};
-    for (int d = 0; d < g.dim; ++d) {
-      const int di = d == 0, dj = d == 1, dk = d == 2;
-      const double flo = F[d](i, j, k), fhi = F[d](i + di, j + dj, k + dk);
-      if (flo > 0) {
-        const double w = g.face_area(d, i, j, k) * flo / V;
-        win += w;
-        wq += w * T(i - di, j - dj, k - dk);
-      }
-      if (fhi < 0) {
-        const double w = -g.face_area(d, i + di, j + dj, k + dk) * fhi / V;
-        win += w;
-        wq += w * T(i + di, j + dj, k + dk);
-      }
-    }
+    const Inflow in = upwind_inflow(g, F, T, i, j, k);
+    const double win = in.rate, wq = in.carried;
     // Strain rate of the new velocity (central differences), divergence of the new faces.
     double gr[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     const ConstView vel[3] = {v0, v1, v2};
@@ -786,7 +732,7 @@ void GranularStepper::temperature(double dt) {
     char buf[320];
     const double eps = granular::transport(m, rho(lo.i, lo.j, lo.k), T(lo.i, lo.j, lo.k)).eps;
     std::snprintf(buf, sizeof buf, "granular temperature negative: T = %.6g m^2/s^2 at %s, where eps dt = %.3g%s", lo.v,
-                  cell_words(g, lo.i, lo.j, lo.k).c_str(), eps * dt,
+                  cell_text(g, {lo.i, lo.j, lo.k}).c_str(), eps * dt,
                   implicit ? "" : " (explicit dissipation needs eps dt < 1; granular.dissipation = \"implicit\" does not)");
     problem_ = buf;
     return;

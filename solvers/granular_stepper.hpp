@@ -139,6 +139,8 @@ class GranularStepper {
   View vw(const std::string& name) { return s_[name].view(); }
   void fill_state_ghosts(const std::string& rho, const std::string& T, const std::vector<std::string>& vel);
   void properties(const std::string& rho, const std::string& T);
+  void momentum_forces();
+  void mass_fluxes(const std::vector<std::string>& faces);
   void predictor(double dt);
   void face_velocities(double dt);
   void pressure_correction(double dt);

@@ -11,6 +11,7 @@
 #include "kernels/mixture.hpp"
 #include "kernels/hoop_terms.hpp"
 #include "kernels/viscous_kernels.hpp"
+#include "solvers/velocity_solve_bc.hpp"
 
 namespace slurry {
 
@@ -132,32 +133,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   set_inflow_faces();
   if (theta_ > 0) {
     implicit_ = std::make_unique<Implicit>(g);
-    for (int c = 0; c < nc_; ++c) {
-      PoissonBc pb;
-      std::array<double, 6> data{};
-      for (int f = 0; f < 6; ++f) {
-        const int e = face_dir(f);
-        const FaceBc& b = bc_.face[std::size_t(f)];
-        const bool normal = c == e && c < g.dim;
-        const double wall = c < g.dim ? b.velocity[std::size_t(c)] : b.velocity[2];
-        PoissonBcType t = PoissonBcType::neumann;
-        if (e >= g.dim || b.type == BcType::periodic) t = PoissonBcType::periodic;
-        else if (b.type == BcType::no_slip) { t = PoissonBcType::dirichlet; data[std::size_t(f)] = normal ? 0.0 : wall; }
-        else if (b.type == BcType::free_slip && normal) t = PoissonBcType::dirichlet;
-        else if (b.type == BcType::inflow) { t = PoissonBcType::dirichlet; data[std::size_t(f)] = wall; }
-        pb.face[std::size_t(f)] = t;  // outflow: zero gradient (Neumann)
-      }
-      implicit_->mg.push_back(std::make_unique<Multigrid>(implicit_->grid, pb, opt_.viscous_solver));
-      for (int f = 0; f < 2 * g.dim; ++f)
-        if (pb.face[std::size_t(f)] == PoissonBcType::dirichlet && data[std::size_t(f)] != 0.0) {
-          const double v = data[std::size_t(f)];
-          const InflowProfile shape = bc_.face[std::size_t(f)].type == BcType::inflow ? bc_.face[std::size_t(f)].profile
-                                                                                        : InflowProfile::uniform;
-          const Grid gg = g;
-          implicit_->mg.back()->set_boundary_data(
-              f, [v, shape, gg, f](double x, double y, double z) { return v * inflow_shape(gg, f, shape, x, y, z); });
-        }
-    }
+    for (int c = 0; c < nc_; ++c) implicit_->mg.push_back(make_velocity_solver(implicit_->grid, bc_, c, opt_.viscous_solver));
   }
 }
 
