@@ -185,3 +185,35 @@ TEST_CASE("kernels.gradient_remainder_of_the_transpose_stress") {
   for (double& x : flat.storage()) x = 0.7;
   CHECK(std::fabs(viscous::gradient_remainder(g, flat.cview(), vel, 1, 3, 4, 0)) < 1e-15);
 }
+
+TEST_CASE("kernels.upwind_inflow_counts_only_entering_faces") {
+  // Fluxes into cell (1, 1): +2 through its low x face, -3 through its high y face (entering from
+  // above), +5 out through its high x face and -4 out through its low y face: only the first two
+  // count, each weighted by its upwind neighbour's q. h = 1: A = V = 1.
+  const Grid g = Grid::make(Geometry::cartesian2, {3, 3, 1}, {0, 0, 0}, {3, 3, 1}, 1);
+  Field fx("fx", "", g), fy("fy", "", g), q("q", "", g);
+  fx.view()(1, 1) = 2.0;
+  fx.view()(2, 1) = 5.0;
+  fy.view()(1, 1) = -4.0;
+  fy.view()(1, 2) = -3.0;
+  q.view()(0, 1) = 10.0;  // the low x neighbour
+  q.view()(1, 2) = 100.0; // the high y neighbour
+  q.view()(2, 1) = 1e6;   // downwind neighbours must not count
+  q.view()(1, 0) = 1e6;
+  const ConstView F[3] = {fx.cview(), fy.cview(), ConstView{}};
+  const Inflow in = upwind_inflow(g, F, q.cview(), 1, 1, 0);
+  CHECK(in.rate == doctest::Approx(5.0).epsilon(1e-15));
+  CHECK(in.carried == doctest::Approx(2.0 * 10.0 + 3.0 * 100.0).epsilon(1e-15));
+  CHECK(upwind_flux(2.0, 7.0, 9.0) == 14.0);
+  CHECK(upwind_flux(-2.0, 7.0, 9.0) == -18.0);
+}
+
+TEST_CASE("core.box_overlap_fractions") {
+  const Grid g = Grid::make(Geometry::cartesian2, {4, 4, 1}, {0, 0, 0}, {1, 1, 1}, 1);
+  const double lo[3] = {0.1, 0.0, 0.0}, hi[3] = {0.6, 0.5, 1.0};
+  CHECK(box_overlap(g, lo, hi, 0, 0, 0) == doctest::Approx(0.6).epsilon(1e-14));   // x: 0.15 of 0.25
+  CHECK(box_overlap(g, lo, hi, 1, 1, 0) == doctest::Approx(1.0).epsilon(1e-14));
+  CHECK(box_overlap(g, lo, hi, 2, 0, 0) == doctest::Approx(0.4).epsilon(1e-14));   // x: 0.1 of 0.25
+  CHECK(box_overlap(g, lo, hi, 3, 0, 0) == 0.0);
+  CHECK(box_overlap(g, lo, hi, 1, 2, 0) == 0.0);
+}
