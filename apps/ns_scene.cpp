@@ -38,6 +38,10 @@ Schema ns_schema() {
   s.choice("ns.scheme", "van_leer", {"upwind", "minmod", "van_leer", "superbee", "central", "bcg"},
            "advection of the velocity: face reconstruction in two Heun stages (upwind, MUSCL limiters, central), or "
            "bcg: Bell-Colella-Glaz, one stage with time-centred edge states (van Leer slopes, transverse terms)");
+  s.choice("ns.momentum", "auto", {"auto", "advective", "consistent"},
+           "two fluids: how the velocity is moved. consistent: its momentum goes with the mass the VOF sweeps move "
+           "(stable at 1000:1 with thin sheets); advective: -U.grad u in both Heun stages (the one-fluid scheme, which "
+           "blows up in the dam break once the surge is a few cells thin); auto: consistent with two fluids, advective with one");
   s.choice("ns.viscous", "auto", {"auto", "explicit", "backward_euler", "crank_nicolson"},
            "viscous terms: explicit (limits dt to about h^2 / (8 nu) in 2-D), implicit through the multigrid, or auto: "
            "explicit on steps within that limit (no solve), Crank-Nicolson where it would bind; the log says which");
@@ -62,6 +66,11 @@ Schema ns_schema() {
                 "from r = 0, disks), cells whose centres lie inside any box are solid")
       .length(0, 96);
   s.real("ns.solid_omega", 0.0, "rad/s", "the solids' spin about the axis (axisymmetric with ns.swirl: u_theta = omega r inside them)");
+  s.real("ns.surface_interval", 0.0, "s",
+         "two fluids on 2-D and axisymmetric grids: simulated time between rows of surface_height.csv, the height of the "
+         "free surface (where alpha = 1/2) over each column; 0: none (free_surface.csv, with the liquid volume and each "
+         "fluid's kinetic energy, is written every step regardless)")
+      .non_negative();
   s.boolean("ns.centerlines", false,
             "write centerline_u.csv (y,u along the vertical centreline) and centerline_v.csv (x,v along the horizontal one) at the end");
   return s;
@@ -106,6 +115,11 @@ class NsModel final : public Model {
     o.advection = sch == "upwind" ? Reconstruction::upwind : sch == "minmod" ? Reconstruction::minmod
                   : sch == "superbee" ? Reconstruction::superbee : sch == "central" ? Reconstruction::central
                                                                     : Reconstruction::van_leer;
+    const std::string mom = scene.get_string("ns.momentum");
+    o.momentum = mom == "consistent" || (mom == "auto" && o.two_fluid && !o.bcg) ? MomentumTransport::consistent
+                                                                                 : MomentumTransport::advective;
+    if (mom == "consistent" && !o.two_fluid) scene.error("ns.momentum", "consistent transport moves two fluids' momentum with their VOF: it needs ns.two_fluid = true");
+    if (mom == "consistent" && o.bcg) scene.error("ns.momentum", "consistent transport takes the Heun stages: not with ns.scheme = \"bcg\"");
     const std::string vis = scene.get_string("ns.viscous");
     o.viscous = vis == "explicit" ? ViscousScheme::explicit_euler
                 : vis == "backward_euler" ? ViscousScheme::backward_euler
@@ -168,10 +182,14 @@ class NsModel final : public Model {
     dt_fixed_ = scene.get_real("time.dt");
     steady_tol_ = scene.get_real("ns.steady_tol");
     centerlines_ = scene.get_bool("ns.centerlines");
+    surface_interval_ = scene.get_real("ns.surface_interval");
+    if (surface_interval_ > 0 && !scene.get_bool("ns.two_fluid")) scene.error("ns.surface_interval", "a free surface needs ns.two_fluid = true");
+    if (surface_interval_ > 0 && grid_.dim == 3) scene.error("ns.surface_interval", "surface heights are written on 2-D and axisymmetric grids");
     if (centerlines_ && grid_.geometry != Geometry::cartesian2) scene.error("ns.centerlines", "centreline profiles are written for 2-D Cartesian grids");
     g_mag_ = std::sqrt(o.gravity[0] * o.gravity[0] + o.gravity[1] * o.gravity[1] + o.gravity[2] * o.gravity[2]);
     scene.throw_if_errors();
     read_solids(scene, o);
+    closed_ = o.two_fluid && !inflow && !outflow && wall_speed_ == 0.0 && g_mag_ > 0;
     U_ref_ = std::max({tg_ ? U0_ : 0.0, wall_speed_, std::sqrt(g_mag_ * L_)});
     if (!(U_ref_ > 0)) U_ref_ = 1.0;
     if (scene.get_string("ns.solver_floor") == "auto") {
@@ -273,6 +291,7 @@ class NsModel final : public Model {
         front_a_ = liquid_hi_[0] - liquid_lo_[0];
         front_.push_back({0.0, front_position()});
       }
+      record_surface(0.0);
     }
   }
 
@@ -288,6 +307,9 @@ class NsModel final : public Model {
 
   void restarted(long long step) override {
     steps_ = long(step);
+    // free_surface.csv restarts with the resumed run's first step, and the energy check measures
+    // from there (the rows before the interruption are not in the checkpoint).
+    surface_.clear();
     ns_->restored(long(step));
   }
 
@@ -326,8 +348,32 @@ class NsModel final : public Model {
     if (opt_.swirl) torque_.push_back({t_next_, torques()});
     residual_ = ns_->last_change_rate() * L_ / (U_ref_ * U_ref_);
     if (front_a_ > 0) front_.push_back({t_next_, front_position()});
+    if (opt_.two_fluid) record_surface(t_next_);
   }
   double reference_scale(const std::string& f) const override { return f == "alpha" ? 1.0 : U_ref_; }
+
+  // Two fluids in a closed box under gravity alone can only lose energy (viscosity dissipates it):
+  // a candidate whose kinetic plus potential energy exceeds the initial by more than 2 % of the
+  // initial potential energy (what the VOF's smearing of the interface can add is far less:
+  // docs/ns.md) is a step past the scheme's stability limit. Without this check the 80 x 30 dam
+  // break at time.cfl = 0.4 ran to its end with 4 times the energy it started with.
+  std::string candidate_problem() const override {
+    if (!closed_ || surface_.empty()) return {};
+    const auto mon = ns_->monitored();
+    std::vector<std::string> vel;
+    for (int c = 0; c < ns_->components(); ++c) vel.push_back(mon[std::size_t(c)].second);
+    const Energy e = energy(vel, mon.back().second);
+    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(surface_.front().potential);
+    if (!(total - energy0_ <= allowed)) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "the energy of the closed, unforced flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air): "
+                    "more than the allowed 2 %% of the initial potential energy; viscosity only dissipates, so the step is past "
+                    "the scheme's limit (lower time.cfl)", total, energy0_, e.ke_liquid, e.ke_air);
+      return buf;
+    }
+    return {};
+  }
 
   bool finished(std::string& why) const override {
     if (steady_tol_ <= 0 || steps_ < 10 || !(residual_ < steady_tol_)) return false;
@@ -370,6 +416,12 @@ class NsModel final : public Model {
       r.push_back({"alpha_max", amax, "1"});
       r.push_back({"liquid_volume_change_relative", (liquid_volume() - liquid0_) / liquid0_, "1"});
       if (front_a_ > 0) r.push_back({"front_position", front_.back().second, "m"});
+      if (!surface_.empty()) {  // (empty when a restart was refused before the first step)
+        const SurfaceRow& last = surface_.back();
+        r.push_back({"kinetic_energy_liquid", last.ke_liquid, grid_.dim == 2 && !grid_.axisymmetric() ? "J/m" : "J"});
+        r.push_back({"kinetic_energy_air", last.ke_air, grid_.dim == 2 && !grid_.axisymmetric() ? "J/m" : "J"});
+        if (grid_.dim == 2) r.push_back({"back_wall_height", last.back_height, "m"});
+      }
     }
     return r;
   }
@@ -397,7 +449,36 @@ class NsModel final : public Model {
       write_text_atomic(dir + "/centerline_u.csv", a.str());
       write_text_atomic(dir + "/centerline_v.csv", b.str());
     }
+    if (opt_.two_fluid) {
+      const bool planar = grid_.dim == 2 && !grid_.axisymmetric();
+      std::ostringstream o;
+      o.precision(10);
+      o << (planar ? "t,liquid_volume_per_m,kinetic_energy_liquid_per_m,kinetic_energy_air_per_m,potential_energy_per_m"
+                   : "t,liquid_volume,kinetic_energy_liquid,kinetic_energy_air,potential_energy")
+        << (grid_.dim == 2 ? ",back_wall_height\n" : "\n");
+      for (const SurfaceRow& q : surface_) {
+        o << q.t << "," << q.volume << "," << q.ke_liquid << "," << q.ke_air << "," << q.potential;
+        if (grid_.dim == 2) o << "," << q.back_height;
+        o << "\n";
+      }
+      write_text_atomic(dir + "/free_surface.csv", o.str());
+      if (!heights_.empty()) {
+        std::ostringstream h;
+        h.precision(10);
+        h << (grid_.axisymmetric() ? "t,r,h\n" : "t,x,h\n");
+        for (const auto& row : heights_)
+          for (int i = 0; i < grid_.n[0]; ++i) h << row.first << "," << grid_.centre(0, i) << "," << row.second[std::size_t(i)] << "\n";
+        write_text_atomic(dir + "/surface_height.csv", h.str());
+      }
+    }
     if (front_a_ > 0) {
+      // The residual column at the back wall, in Martin & Moyce's variables: H / a against T.
+      std::ostringstream h;
+      h.precision(10);
+      h << "t,H,T,H_over_a\n";
+      for (const SurfaceRow& q : surface_)
+        h << q.t << "," << q.back_height << "," << q.t * std::sqrt(2 * g_mag_ / front_a_) << "," << (q.back_height - grid_.lo[1]) / front_a_ << "\n";
+      write_text_atomic(dir + "/height.csv", h.str());
       // Martin & Moyce's variables: T = t sqrt(2 g / a), Z = (front position) / a.
       std::ostringstream o;
       o.precision(10);
@@ -410,6 +491,67 @@ class NsModel final : public Model {
 
  private:
   double liquid_volume() const { return volume_integral(store_["alpha"].view(), grid_); }
+
+  // The height of the free surface over column i (2-D: x; axisymmetric: r): the highest level at
+  // which alpha, read up the column between cell centres, falls through 1/2 (linear between the
+  // two centres); the top of the domain if the column is full, its bottom if it holds no liquid.
+  double surface_height(int i) const {
+    const ConstView a = store_["alpha"].view();
+    const Grid& g = grid_;
+    const int n = g.n[1];
+    if (a(i, n - 1, 0) >= 0.5) return g.hi[1];
+    for (int j = n - 2; j >= 0; --j) {
+      const double lo = a(i, j, 0), hi = a(i, j + 1, 0);
+      if (lo >= 0.5 && hi < 0.5) return g.centre(1, j) + g.h[1] * (lo - 0.5) / (lo - hi);
+    }
+    return a(i, 0, 0) >= 0.5 ? g.centre(1, 0) : g.lo[1];
+  }
+  // Liquid volume, each fluid's kinetic energy sum 1/2 rho_fluid phi_fluid |u|^2 V (the swirl
+  // included) and the height over the first column, for free_surface.csv; surface heights of
+  // every column every ns.surface_interval.
+  // Kinetic energy of the liquid and of the air, and the potential energy of both (-rho g.x V
+  // summed, from the grid's lower corner) of the state in the fields named (velocity components
+  // then alpha) [J/m in 2-D, J otherwise].
+  struct Energy {
+    double ke_liquid, ke_air, potential;
+  };
+  Energy energy(const std::vector<std::string>& vel, const std::string& alpha) const {
+    const Grid g = grid_;
+    const ConstView a = store_[alpha].view(), u = store_[vel[0]].view(), v = store_[vel[1]].view();
+    const ConstView w = vel.size() == 3 ? store_[vel[2]].cview() : ConstView{};
+    const bool has_w = w.p != nullptr;
+    const ConstView m = store_.has("fluid") ? store_["fluid"].cview() : ConstView{};
+    const bool masks = m.p != nullptr;
+    const double rl = opt_.rho, ra = opt_.rho_air;
+    const std::array<double, 3> gr = opt_.gravity;
+    auto sum = [](std::array<double, 3> x, std::array<double, 3> y) { return std::array<double, 3>{x[0] + y[0], x[1] + y[1], x[2] + y[2]}; };
+    const std::array<double, 3> e = parallel_reduce(
+        "ns_energy", cell_box(g.n), std::array<double, 3>{0.0, 0.0, 0.0}, sum, [=](int i, int j, int k) {
+          if (masks && m(i, j, k) < 0.5) return std::array<double, 3>{0.0, 0.0, 0.0};
+          double q = u(i, j, k) * u(i, j, k) + v(i, j, k) * v(i, j, k);
+          if (has_w) q += w(i, j, k) * w(i, j, k);
+          const double al = std::clamp(a(i, j, k), 0.0, 1.0), V = g.cell_volume(i, j, k);
+          double height = -gr[0] * (g.centre(0, i) - g.lo[0]) - gr[1] * (g.centre(1, j) - g.lo[1]);
+          if (g.dim == 3) height -= gr[2] * (g.centre(2, k) - g.lo[2]);
+          const double rho = al * rl + (1.0 - al) * ra;
+          return std::array<double, 3>{0.5 * rl * al * q * V, 0.5 * ra * (1.0 - al) * q * V, rho * height * V};
+        });
+    return {e[0], e[1], e[2]};
+  }
+
+  void record_surface(double t) {
+    const Grid g = grid_;
+    const Energy e = energy(ns_->velocity(), "alpha");
+    SurfaceRow row{t, liquid_volume(), e.ke_liquid, e.ke_air, e.potential, g.dim == 2 ? surface_height(0) : 0.0};
+    if (surface_.empty()) energy0_ = e.ke_liquid + e.ke_air + e.potential;
+    surface_.push_back(row);
+    if (surface_interval_ > 0 && t >= next_surface_ - 1e-12 * surface_interval_) {
+      std::vector<double> h(std::size_t(g.n[0]));
+      for (int i = 0; i < g.n[0]; ++i) h[std::size_t(i)] = surface_height(i);
+      heights_.push_back({t, std::move(h)});
+      while (next_surface_ <= t + 1e-12 * surface_interval_) next_surface_ += surface_interval_;
+    }
+  }
   // The surge front: the largest x at which the bottom row holds liquid (alpha > 1/2), with the
   // partial cell's fraction added.
   double front_position() const {
@@ -645,6 +787,13 @@ class NsModel final : public Model {
   long unconverged_viscous_ = 0, steps_ = 0, pressure_iterations_ = 0, explicit_viscous_steps_ = 0;
   std::vector<double> liquid_lo_, liquid_hi_;
   std::vector<std::pair<double, double>> front_;
+  struct SurfaceRow {
+    double t, volume, ke_liquid, ke_air, potential, back_height;
+  };
+  std::vector<SurfaceRow> surface_;
+  std::vector<std::pair<double, std::vector<double>>> heights_;
+  double surface_interval_ = 0, next_surface_ = 0, energy0_ = 0;
+  bool closed_ = false;  // no inflow, outflow, moving wall or spinning solid: the energy can only fall
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
   double omega_ = 0.0;                 // their spin [rad/s]
   std::vector<std::pair<double, Torques>> torque_;  // the torque time series (swirl grids)

@@ -102,6 +102,22 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     state_.push_back(a);
     next_.push_back(a + "__next");
     vof_ = std::make_unique<VofAdvection>(s_, a, bc_, opt_.vof);
+    if (opt_.momentum == MomentumTransport::consistent) {
+      if (opt_.bcg) throw std::invalid_argument("consistent momentum transport takes the Heun stages, not Bell-Colella-Glaz");
+      carried_ = std::make_unique<CarriedVelocity>();
+      for (int c = 0; c < nc_; ++c) {
+        adv_.push_back(vel_[std::size_t(c)] + "__A");
+        s_.add(adv_.back(), "m/s");
+        carried_->roles.push_back(role(c));
+      }
+      carried_->in = vel_;
+      carried_->out = adv_;
+      carried_->rho_liquid = opt_.rho;
+      carried_->rho_air = opt_.rho_air;
+      carried_->slope = opt_.advection;
+    }
+  } else if (opt_.momentum == MomentumTransport::consistent) {
+    throw std::invalid_argument("consistent momentum transport moves two fluids' momentum with their VOF: it needs two_fluid");
   }
   for (int d = 0; d < g.dim; ++d) {
     for (const char* p : {"U_adv_", "U_adv_next_", "U_pre_", "U_post_", "U_in_"}) s_.add(face_field(p, d), "m/s");
@@ -551,7 +567,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
   visc_stats_ = SolveStats{};
   visc_stats_.converged = true;
   for (int c = 0; c < nc_; ++c) {
-    const ConstView un = s_[vel_[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
+    const ConstView un = s_[(*base_)[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
     const View o = s_[out[std::size_t(c)]].view();
     if (theta_step_ == 0.0) {
       parallel_for("ns_predict_explicit", cell_box(g.n), [=](int i, int j, int k) {
@@ -602,7 +618,7 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
   }
   proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_ / dt);
   // (Only the in-plane components of `out` are projected: the swirl has no pressure.)
-  const SolveStats st = approximate_projection(out, vel_, 1.0 / dt, last ? "gp_next_" : nullptr,
+  const SolveStats st = approximate_projection(out, *base_, 1.0 / dt, last ? "gp_next_" : nullptr,
                                                cell_field("phi__next"), 1.0 / dt, 1.0 / dt);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
@@ -612,6 +628,7 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
     const ConstView p = s_[cell_field("p")].view(), phi = s_[cell_field("phi__next")].view();
     const View pn = s_[cell_field("p__next")].view();
     parallel_for("ns_pressure", cell_box(g.n), [=](int i, int j, int k) { pn(i, j, k) = p(i, j, k) + phi(i, j, k); });
+    if (carried_) pressure_acceleration_from_pressure();
   }
   impose_solid(out);
   return st;
@@ -631,8 +648,14 @@ SolveStats NsStepper::step(double dt) {
     const profile::Scope vof_scope("ns: VOF and mixture");
     const std::string& a = cell_field("alpha");
     vof_->advance(a, cell_field("alpha__next"), s_[face_field("U_adv_", 0)].view(), s_[face_field("U_adv_", 1)].view(),
-                  g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, dt);
-    properties(a, cell_field("alpha__next"));
+                  g.dim == 3 ? s_[face_field("U_adv_", 2)].cview() : ConstView{}, dt, carried_.get());
+    if (carried_) {
+      // The stages move u__A by the rest of the momentum balance with the density it now has.
+      impose_solid(adv_);
+      properties(cell_field("alpha__next"), cell_field("alpha__next"));
+    } else {
+      properties(a, cell_field("alpha__next"));
+    }
   }
   const SolveStats st = opt_.bcg ? step_bcg(dt) : step_heun(dt);
   double rate = 0.0;
@@ -647,12 +670,14 @@ SolveStats NsStepper::step(double dt) {
 }
 
 SolveStats NsStepper::step_heun(double dt) {
-  explicit_part(vel_, e1_, "U_adv_");
-  implicit_operator_at_old(vel_);
+  const bool advect = !carried_;
+  base_ = carried_ ? &adv_ : &vel_;
+  explicit_part(*base_, e1_, "U_adv_", advect);
+  implicit_operator_at_old(*base_);
   predict(star_, false, dt);
   project(star_, dt, false);
   faces_from_projection("U_star_", dt);
-  explicit_part(star_, e2_, "U_star_");
+  explicit_part(star_, e2_, "U_star_", advect);
   predict(next_, true, dt);
   const SolveStats st = project(next_, dt, true);
   faces_from_projection("U_adv_next_", dt);
@@ -667,6 +692,42 @@ void NsStepper::faces_from_projection(const char* prefix, double dt) {
     const ConstView post = s_[face_field("U_post_", d)].view();
     const View U = s_[face_field(prefix, d)].view();
     parallel_for("ns_faces_from_projection", face_box(g.n, d), [=](int i, int j, int k) { U(i, j, k) = dt * post(i, j, k); });
+  }
+}
+
+// Consistent transport: the lagged cell acceleration gp^{n+1} is the mean of the faces'
+// beta_f^{n+1} grad_f p^{n+1} (Basilisk's centred gradient), not gp^n less the increment's mean: a
+// cell whose density the transport changed (liquid to air) must not keep the acceleration its old
+// density had. Faces that are walls or solids are left out of the mean (the cell takes its other
+// face's value); the swirl has no pressure.
+void NsStepper::pressure_acceleration_from_pressure() {
+  const Grid g = s_.grid();
+  const ConstView p = s_[cell_field("p__next")].view();
+  fill_ghosts(s_[cell_field("p__next")].view(), g, bc_, FieldRole::scalar);
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView be = s_[face_field("beta_", d)].view();
+    const View out = s_[face_field("gp_next_", d)].view();
+    const bool periodic = bc_.periodic(d);
+    const int n = g.n[d];
+    const double inv_h = 1.0 / g.h[d];
+    parallel_for("ns_gp_from_p", cell_box(g.n), [=](int i, int j, int k) {
+      if (masks && m(i, j, k) < 0.5) { out(i, j, k) = 0.0; return; }
+      const int c[3] = {i, j, k};
+      double sum = 0.0, w = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        int nb[3] = {i, j, k}, f[3] = {i, j, k};
+        nb[d] += side == 0 ? -1 : 1;
+        f[d] += side;
+        if (!periodic && (nb[d] < 0 || nb[d] >= n)) continue;
+        if (masks && m(nb[0], nb[1], nb[2]) < 0.5) continue;
+        const double dp = side == 0 ? p(c[0], c[1], c[2]) - p(nb[0], nb[1], nb[2]) : p(nb[0], nb[1], nb[2]) - p(c[0], c[1], c[2]);
+        sum += be(f[0], f[1], f[2]) * dp * inv_h;
+        w += 1.0;
+      }
+      out(i, j, k) = w > 0 ? sum / w : 0.0;
+    });
   }
 }
 

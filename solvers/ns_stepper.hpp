@@ -9,7 +9,11 @@
 // One step from t^n to t^n + dt (docs/ns.md):
 //  1. U: face velocities of u^n, exactly divergence-free (each step's last projection leaves
 //     them); with two fluids alpha is advanced by them (solvers/vof_advection.hpp) and rho, mu
-//     are taken at t^{n+1/2} from the mean of alpha^n and alpha^{n+1}.
+//     are taken at t^{n+1/2} from the mean of alpha^n and alpha^{n+1}. With consistent momentum
+//     transport (the two-fluid default, MomentumTransport below) the same sweeps carry the
+//     velocity with the mass they move into u__A, rho and mu are those of alpha^{n+1}, the
+//     stages below start from u__A and leave advection out of E, and the lagged pressure
+//     acceleration is recomputed from p^{n+1} (pressure_acceleration_from_pressure).
 //  2. Two stages, predictor and corrector, share the explicit part E (advection by U, gravity,
 //     the lagged pressure acceleration -Gp^n/rho, hoop terms u_theta^2/r and -u_r u_theta/r, the
 //     explicit viscous remainder) as Heun's method does, and treat
@@ -61,6 +65,13 @@ namespace slurry {
 // Crank-Nicolson on one where that limit would bind (the step is not shortened for viscosity).
 enum class ViscousScheme { explicit_euler, backward_euler, crank_nicolson, automatic };
 
+// How two fluids' velocity is moved (docs/ns.md, "consistent transport"):
+//  advective:  -U.grad u in the explicit part E of both Heun stages (the single-fluid scheme);
+//  consistent: momentum carried with the mass the VOF sweeps move (solvers/vof_advection.hpp,
+//              CarriedVelocity), once per step before the stages, which then hold the other
+//              terms only; rho and mu are those of alpha^{n+1}.
+enum class MomentumTransport { advective, consistent };
+
 struct NsOptions {
   // The phase's field prefix ("us_", "uf_", or "" for a single fluid): every field the stepper
   // adds or reads is named prefix + name, so several phases live side by side in one FieldStore.
@@ -77,6 +88,7 @@ struct NsOptions {
   // two Heun stages (solvers/ns_bcg.cpp). Second order in time with Crank-Nicolson viscosity.
   bool bcg = false;
   ViscousScheme viscous = ViscousScheme::explicit_euler;
+  MomentumTransport momentum = MomentumTransport::advective;  // two fluids only
   VofOptions vof;
   MultigridOptions pressure;                         // the projections' solver
   // Absolute floors of the solves, so that a nearly steady flow does not iterate on nothing: a
@@ -193,6 +205,7 @@ class NsStepper {
   void implicit_operator_at_old(const std::vector<std::string>& un);
   void impose_solid(const std::vector<std::string>& fields);
   void faces_from_projection(const char* prefix, double dt);
+  void pressure_acceleration_from_pressure();
   void copy_field(const std::string& from, const std::string& to);
   FieldRole role(int c) const;
   ConstView fluid() const;
@@ -209,6 +222,10 @@ class NsStepper {
   bool variable_ = false, has_solid_ = false;
   double omega_ = 0.0;
   std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;
+  // The velocity a step's stages start from: u^n, or (consistent transport) the advected u__A.
+  std::vector<std::string> adv_;
+  const std::vector<std::string>* base_ = &vel_;
+  std::unique_ptr<CarriedVelocity> carried_;
   std::vector<std::string> force_, beta_external_;
   std::string source_;
   FaceProjection proj_;

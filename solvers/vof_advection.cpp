@@ -14,15 +14,63 @@ VofAdvection::VofAdvection(FieldStore& store, const std::string& alpha, const Bo
   if (!s_.has(work_)) s_.add(work_, "1");
 }
 
-void VofAdvection::sweep(int d, const std::string& in, const std::string& out, ConstView u, ConstView a0, double dt) {
+namespace {
+
+// The carried velocity on the face between cells m and p = m + 1 (mm = m - 1, pp = p + 1) for a
+// mass m through it (> 0 towards p) that is the fraction cm of the donor's mass: the donor value
+// plus (1 - cm) times half its limited slope; central is the unlimited mean.
+template <Reconstruction R>
+inline double carried_face_value(double qmm, double qm, double qp, double qpp, double m, double cm) noexcept {
+  if constexpr (R == Reconstruction::central) {
+    (void)qmm; (void)qpp; (void)m; (void)cm;
+    return 0.5 * (qm + qp);
+  } else {
+    const double upwind = face_value<Reconstruction::upwind>(qmm, qm, qp, qpp, m);
+    const double muscl = face_value<R>(qmm, qm, qp, qpp, m);  // the donor value + half its slope
+    return upwind + (1.0 - cm) * (muscl - upwind);
+  }
+}
+
+}  // namespace
+
+// (Pointers, so that a step builds no strings.)
+struct VofAdvection::Buffers {
+  const std::string* alpha;
+  const std::vector<std::string>* q;  // carried velocity components, or nullptr
+};
+
+void VofAdvection::sweep(int d, const Buffers& in, const Buffers& out, ConstView u, ConstView a0, double dt,
+                         const CarriedVelocity* carried) {
+  const Reconstruction r = carried ? carried->slope : Reconstruction::upwind;
+  switch (r) {
+    case Reconstruction::upwind: sweep_kernel<Reconstruction::upwind>(d, in, out, u, a0, dt, carried); break;
+    case Reconstruction::minmod: sweep_kernel<Reconstruction::minmod>(d, in, out, u, a0, dt, carried); break;
+    case Reconstruction::van_leer: sweep_kernel<Reconstruction::van_leer>(d, in, out, u, a0, dt, carried); break;
+    case Reconstruction::superbee: sweep_kernel<Reconstruction::superbee>(d, in, out, u, a0, dt, carried); break;
+    case Reconstruction::central: sweep_kernel<Reconstruction::central>(d, in, out, u, a0, dt, carried); break;
+  }
+}
+
+template <Reconstruction R>
+void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, ConstView u, ConstView a0, double dt,
+                                const CarriedVelocity* carried) {
   const Grid g = s_.grid();
-  fill_ghosts(s_[in].view(), g, bc_, FieldRole::scalar);
-  const ConstView a = s_[in].view();
-  const View o = s_[out].view();
+  fill_ghosts(s_[*in.alpha].view(), g, bc_, FieldRole::scalar);
+  const ConstView a = s_[*in.alpha].view();
+  const View o = s_[*out.alpha].view();
+  const int nq = carried ? int(carried->in.size()) : 0;
+  ConstView q[3] = {};
+  View qo[3] = {};
+  for (int c = 0; c < nq; ++c) {
+    fill_ghosts(s_[(*in.q)[std::size_t(c)]].view(), g, bc_, carried->roles[std::size_t(c)]);
+    q[c] = s_[(*in.q)[std::size_t(c)]].view();
+    qo[c] = s_[(*out.q)[std::size_t(c)]].view();
+  }
+  const double rl = carried ? carried->rho_liquid : 0.0, ra = carried ? carried->rho_air : 0.0;
   const double beta = opt_.beta;
   parallel_for("vof_sweep", cell_box(g.n), [=](int i, int j, int k) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
-    // Volume through the face between cell (i, j, k) - e_d * (1 - side) and the next, along +d.
+    // Liquid volume through the face between cell (fi, fj, fk) - e_d and (fi, fj, fk), along +d.
     auto face_volume = [&](int fi, int fj, int fk) {
       const double U = u(fi, fj, fk);
       if (U == 0.0) return 0.0;
@@ -42,27 +90,65 @@ void VofAdvection::sweep(int d, const std::string& in, const std::string& out, C
       return (from_m ? 1.0 : -1.0) * Vd * F;
     };
     const double q_lo = face_volume(i, j, k), q_hi = face_volume(i + di, j + dj, k + dk);
-    const double dil = g.face_area(d, i + di, j + dj, k + dk) * u(i + di, j + dj, k + dk) - g.face_area(d, i, j, k) * u(i, j, k);
+    const double A_lo = g.face_area(d, i, j, k), A_hi = g.face_area(d, i + di, j + dj, k + dk);
+    const double U_lo = u(i, j, k), U_hi = u(i + di, j + dj, k + dk);
+    const double dil = A_hi * U_hi - A_lo * U_lo;
     const double cc = a0(i, j, k) > 0.5 ? 1.0 : 0.0;
-    o(i, j, k) = a(i, j, k) + (-(q_hi - q_lo) + cc * dt * dil) / g.cell_volume(i, j, k);
+    const double V = g.cell_volume(i, j, k);
+    const double an = a(i, j, k) + (-(q_hi - q_lo) + cc * dt * dil) / V;
+    o(i, j, k) = an;
+    if (nq == 0) return;
+    // Mass through each face [kg] and what the correction term adds at the cell's own velocity.
+    const double m_lo = rl * q_lo + ra * (dt * A_lo * U_lo - q_lo), m_hi = rl * q_hi + ra * (dt * A_hi * U_hi - q_hi);
+    const double m_dil = (cc * rl + (1.0 - cc) * ra) * dt * dil;
+    const double rho_old = ra + (rl - ra) * a(i, j, k), rho_new = ra + (rl - ra) * an;
+    // The fraction of the donor's mass that crosses the face: MUSCL's time-centred face value
+    // q_D +- (1 - c_m) s / 2 with this c_m keeps what stays in the donor at q_D -+ c_m s / 2,
+    // between its neighbours, however much of its mass (the liquid THINC moves first) leaves.
+    auto mass_courant = [&](double m, int side) {  // side: 0 the lo face, 1 the hi face
+      const bool from_below = m > 0.0;
+      const int s = side == 0 ? (from_below ? -1 : 0) : (from_below ? 0 : 1);
+      const double a_d = a(i + s * di, j + s * dj, k + s * dk);
+      const double md = (ra + (rl - ra) * a_d) * g.cell_volume(i + s * di, j + s * dj, k + s * dk);
+      return std::min(1.0, std::fabs(m) / md);
+    };
+    const double cm_lo = mass_courant(m_lo, 0), cm_hi = mass_courant(m_hi, 1);
+    for (int c = 0; c < nq; ++c) {
+      const ConstView v = q[c];
+      auto at = [&](int s) { return v(i + s * di, j + s * dj, k + s * dk); };
+      const double f_lo = carried_face_value<R>(at(-2), at(-1), at(0), at(1), m_lo, cm_lo);
+      const double f_hi = carried_face_value<R>(at(-1), at(0), at(1), at(2), m_hi, cm_hi);
+      const double mom = rho_old * V * at(0) - (m_hi * f_hi - m_lo * f_lo) + m_dil * at(0);
+      qo[c](i, j, k) = mom / (rho_new * V);
+    }
   });
 }
 
-void VofAdvection::advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt) {
+void VofAdvection::advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt,
+                           const CarriedVelocity* carried) {
   const Grid g = s_.grid();
   const ConstView a0 = s_[in].view();
   const ConstView u[3] = {ux, uy, uz};
   int order[3] = {0, 1, 2};
   if (steps_ % 2 == 1) std::reverse(order, order + g.dim);
   ++steps_;
+  if (carried && carried_work_.size() != carried->in.size()) {
+    carried_work_.clear();
+    for (const auto& n : carried->in) {
+      carried_work_.push_back(n + "__sweep");
+      if (!s_.has(carried_work_.back())) s_.add(carried_work_.back(), s_[n].unit());
+    }
+  }
+  const Buffers src{&in, carried ? &carried->in : nullptr}, dst{&out, carried ? &carried->out : nullptr},
+      work{&work_, carried ? &carried_work_ : nullptr};
   // Ping-pong so the last sweep lands in `out`: 2-D in -> work -> out, 3-D in -> out -> work -> out.
   if (g.dim == 2) {
-    sweep(order[0], in, work_, u[order[0]], a0, dt);
-    sweep(order[1], work_, out, u[order[1]], a0, dt);
+    sweep(order[0], src, work, u[order[0]], a0, dt, carried);
+    sweep(order[1], work, dst, u[order[1]], a0, dt, carried);
   } else {
-    sweep(order[0], in, out, u[order[0]], a0, dt);
-    sweep(order[1], out, work_, u[order[1]], a0, dt);
-    sweep(order[2], work_, out, u[order[2]], a0, dt);
+    sweep(order[0], src, dst, u[order[0]], a0, dt, carried);
+    sweep(order[1], dst, work, u[order[1]], a0, dt, carried);
+    sweep(order[2], work, dst, u[order[2]], a0, dt, carried);
   }
 }
 

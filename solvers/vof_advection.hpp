@@ -20,9 +20,11 @@
 // tests.
 
 #include <string>
+#include <vector>
 
 #include "core/boundary.hpp"
 #include "core/field.hpp"
+#include "kernels/advection_kernels.hpp"
 
 namespace slurry {
 
@@ -30,24 +32,47 @@ struct VofOptions {
   double beta = 3.5;        // THINC steepness [1]: larger is sharper (2-4 in the literature)
 };
 
+// Velocity components carried with the mass each sweep moves (consistent mass-momentum transport,
+// Rudman 1997; Fuster & Popinet 2018 for collocated grids): through every face the sweep moves
+// rho_liquid Q + rho_air (dt A U - Q) of mass, Q the liquid volume THINC gives, at the face
+// value of q that `slope` reconstructs from the donor side; the divergence-correction term of
+// the sweep adds mass rho_c dt (A_hi U_hi - A_lo U_lo) (rho_c the density of the phase that
+// takes it) at the cell's own q. So the momentum changes by exactly the mass the fraction moves
+// times a velocity, and q = (rho q)* / rho(alpha*) after each sweep: a uniform q stays uniform to
+// round-off at any density ratio, and the light fluid never receives momentum without the mass
+// that carries it.
+struct CarriedVelocity {
+  std::vector<std::string> in, out;   // per component: u^n, and the advected u
+  std::vector<FieldRole> roles;       // for their ghost cells
+  double rho_liquid = 1.0, rho_air = 1.0;  // [kg/m^3] of alpha = 1 and alpha = 0
+  Reconstruction slope = Reconstruction::van_leer;
+};
+
 class VofAdvection {
  public:
   // Adds a work field "<alpha>__sweep" to the store.
   VofAdvection(FieldStore& store, const std::string& alpha, const BoundarySet& bc, VofOptions options = {});
   // Advances alpha (field `in`, ghosts filled here) by dt into `out`.
-  void advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt);
+  // With `carried`, its velocity components move with the same sweeps (work fields
+  // "<component>__sweep" are added on first use).
+  void advance(const std::string& in, const std::string& out, ConstView ux, ConstView uy, ConstView uz, double dt,
+               const CarriedVelocity* carried = nullptr);
   // Largest dt with every swept fraction |U| dt A / V_donor at most `fraction` (<= 1/2 bounded).
   double stable_dt(ConstView ux, ConstView uy, ConstView uz, double fraction) const;
   // The sweep order alternates with the step count; a resumed run sets it to continue exactly.
   void set_step_count(long steps) { steps_ = steps; }
 
  private:
-  void sweep(int d, const std::string& in, const std::string& out, ConstView u, ConstView a0, double dt);
+  struct Buffers;  // the names one sweep reads and writes
+  void sweep(int d, const Buffers& in, const Buffers& out, ConstView u, ConstView a0, double dt, const CarriedVelocity* carried);
+  template <Reconstruction R>
+  void sweep_kernel(int d, const Buffers& in, const Buffers& out, ConstView u, ConstView a0, double dt, const CarriedVelocity* carried);
   FieldStore& s_;
   std::string alpha_, work_;
   BoundarySet bc_;
   VofOptions opt_;
   long steps_ = 0;
+  std::vector<std::string> carried_work_;  // "<component>__sweep", named once
 };
 
 }  // namespace slurry

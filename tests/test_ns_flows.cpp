@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -178,14 +179,56 @@ TEST_CASE("ns.viscous_explicit_fails_implicit_survives") {
   CHECK(rel < 7e-5);
 }
 
+namespace {
+
+// Rows of a CSV file with a header, as maps from column name to value.
+std::vector<std::map<std::string, double>> read_csv_rows(const std::filesystem::path& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::vector<std::map<std::string, double>> rows;
+  REQUIRE(std::getline(f, line));
+  std::vector<std::string> names;
+  {
+    std::stringstream h(line);
+    std::string n;
+    while (std::getline(h, n, ',')) names.push_back(n);
+  }
+  while (std::getline(f, line)) {
+    std::stringstream r(line);
+    std::string v;
+    std::map<std::string, double> row;
+    for (const auto& n : names) {
+      REQUIRE(std::getline(r, v, ','));
+      row[n] = std::stod(v);
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// The largest rise of kinetic plus potential energy above its initial value, over the initial
+// potential energy (free_surface.csv of a planar run).
+double energy_rise(const std::vector<std::map<std::string, double>>& rows) {
+  auto total = [](const std::map<std::string, double>& r) {
+    return r.at("kinetic_energy_liquid_per_m") + r.at("kinetic_energy_air_per_m") + r.at("potential_energy_per_m");
+  };
+  double rise = 0;
+  for (const auto& r : rows) rise = std::max(rise, total(r) - total(rows.front()));
+  return rise / rows.front().at("potential_energy_per_m");
+}
+
+}  // namespace
+
 TEST_CASE("ns.dam_break_martin_moyce") {
-  // Water column (n^2 = 2) collapsing under air, 80 x 30 cells, to T = t sqrt(2 g / a) = 1.85: the
-  // surge front against Martin & Moyce's two column sizes (bench/data/martin_moyce1952.csv).
-  // Measured: 5-11 % ahead of the experiment for T < 1.3 (its gate release lags), 1-3 % at T = 1.6.
-  // Volume conserved to round-off and alpha in [0, 1] throughout.
+  // Water column (n^2 = 2) collapsing under air, 80 x 30 cells, to the end of the record, T = t
+  // sqrt(2 g / a) = 3.6, with the consistent momentum transport: the surge front against Martin
+  // & Moyce's two column sizes (bench/data/martin_moyce1952.csv). Measured: 10-18 % ahead for
+  // T < 2.3 (the experiment's gate release is not modelled), 5.5-9.8 % for T > 2.9. Liquid
+  // volume to round-off, alpha in [0, 1], the energy never more than 0.5 % above its start
+  // (viscosity only dissipates), and the air's kinetic energy a thousandth of the liquid's.
   const Run r = run_scene_file("dam_break.toml", {"grid.n=[80,30]", "output.interval=0"}, "dam_break");
   REQUIRE(r.outcome.code == exit_ok);
-  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-10);
   CHECK(r.results.at("alpha_min") >= -1e-12);
   CHECK(r.results.at("alpha_max") <= 1.0 + 1e-12);
   std::vector<std::pair<double, double>> sim;  // (T, Z)
@@ -200,6 +243,7 @@ TEST_CASE("ns.dam_break_martin_moyce") {
       sim.push_back({T, Z});
     }
   }
+  REQUIRE(sim.back().first > 3.6);
   auto sim_at = [&](double T) {
     for (std::size_t q = 1; q < sim.size(); ++q)
       if (sim[q].first >= T) {
@@ -218,10 +262,62 @@ TEST_CASE("ns.dam_break_martin_moyce") {
     if (T > sim.back().first) continue;
     const double dev = sim_at(T) / Z - 1;
     MESSAGE("a = " << a << " in, T = " << T << ": Z = " << sim_at(T) << " (experiment " << Z << ", " << 100 * dev << " %)");
-    CHECK(std::fabs(dev) < 0.12);
+    CHECK(dev > 0.0);
+    CHECK(dev < (T < 2.9 ? 0.20 : 0.11));
     ++compared;
   }
-  CHECK(compared >= 5);
+  CHECK(compared >= 10);
+  const auto fs = read_csv_rows(r.dir / "free_surface.csv");
+  const double rise = energy_rise(fs);
+  MESSAGE("energy rise " << rise << " of the initial potential energy; kinetic energy air / liquid at the end "
+                         << fs.back().at("kinetic_energy_air_per_m") / fs.back().at("kinetic_energy_liquid_per_m"));
+  CHECK(rise < 0.007);
+  CHECK(fs.back().at("kinetic_energy_air_per_m") < 2e-3 * fs.back().at("kinetic_energy_liquid_per_m"));
+  for (const auto& row : fs) CHECK(std::fabs(row.at("liquid_volume_per_m") / fs.front().at("liquid_volume_per_m") - 1) < 1e-10);
+  // The residual column: H / a starts at 2 and falls (measured 0.736 at T = 3.6).
+  const auto h = read_csv_rows(r.dir / "height.csv");
+  CHECK(h.front().at("H_over_a") == doctest::Approx(2.0).epsilon(1e-12));
+  CHECK(h.back().at("H_over_a") > 0.6);
+  CHECK(h.back().at("H_over_a") < 0.85);
+  // h(x) every 0.01 s from t = 0 to 0.19: 20 rows of 80 columns; at t = 0 the box's top over its own.
+  const auto sh = read_csv_rows(r.dir / "surface_height.csv");
+  CHECK(sh.size() == 20u * 80u);
+  for (std::size_t c = 0; c < 80; ++c)
+    CHECK(sh[c].at("h") == doctest::Approx(sh[c].at("x") < 0.05715 ? 0.1143 : 0.0).epsilon(1e-12));
+}
+
+TEST_CASE("ns.dam_break_transport_pair") {
+  // The stability pair on 160 x 60 at the scene's time step (cfl 0.2). Moving the velocity by
+  // -U.grad u in both Heun stages, the thin surge hands momentum to the air without its mass:
+  // the energy of the closed box grows (measured: 177 % above its start by T = 3.6 when the check
+  // is off) and the run is stopped with the energy check's message (exit 3). Moving momentum with
+  // the mass the VOF moves, the same run reaches T = 3.6 with the energy never 0.5 % above its
+  // start (measured 0.40 %).
+  const std::vector<std::string> base = {"output.interval=0", "ns.surface_interval=0"};
+  auto with = [&](const char* m) {
+    std::vector<std::string> s = base;
+    s.push_back(std::string("ns.momentum=") + m);
+    return s;
+  };
+  const Run old = run_scene_file("dam_break.toml", with("advective"), "transport_advective");
+  MESSAGE(old.outcome.message);
+  CHECK(old.outcome.code == exit_blowup);
+  CHECK(old.outcome.message.find("energy of the closed, unforced flow grew") != std::string::npos);
+  const Run cons = run_scene_file("dam_break.toml", with("consistent"), "transport_consistent");
+  REQUIRE(cons.outcome.code == exit_ok);
+  const double rise = energy_rise(read_csv_rows(cons.dir / "free_surface.csv"));
+  MESSAGE("consistent transport, 160 x 60: energy rise " << rise << " of the initial potential energy");
+  CHECK(rise < 0.005);
+  CHECK(std::fabs(cons.results.at("liquid_volume_change_relative")) < 1e-10);
+}
+
+TEST_CASE("ns.dam_break_past_the_time_step_limit") {
+  // Past the step the scheme tolerates (80 x 30 at cfl 0.4: the energy rose 840 % when not
+  // checked and the run ended "successfully"), the energy check stops it with its message.
+  const Run r = run_scene_file("dam_break.toml", {"grid.n=[80,30]", "time.cfl=0.4", "output.interval=0"}, "dam_break_cfl");
+  MESSAGE(r.outcome.message);
+  CHECK(r.outcome.code == exit_blowup);
+  CHECK(r.outcome.message.find("lower time.cfl") != std::string::npos);
 }
 
 TEST_CASE("ns.cheap_steps_keep_the_answer") {
