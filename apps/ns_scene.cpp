@@ -291,7 +291,6 @@ class NsModel final : public Model {
         front_a_ = liquid_hi_[0] - liquid_lo_[0];
         front_.push_back({0.0, front_position()});
       }
-      record_surface(0.0);
     }
   }
 
@@ -301,15 +300,21 @@ class NsModel final : public Model {
     return f;
   }
   void prepare() override {
+    // free_surface.csv's first row and the energy check's baseline: the initial state as the
+    // driver left it (a perturbation included).
+    if (opt_.two_fluid && surface_.empty()) record_surface(0.0);
     if (!solid_.empty()) ns_->set_solid(solid_, omega_);  // the initial state's solid cells at omega r
     ns_->project_initial();
   }
 
   void restarted(long long step) override {
     steps_ = long(step);
-    // free_surface.csv restarts with the resumed run's first step, and the energy check measures
-    // from there (the rows before the interruption are not in the checkpoint).
+    // free_surface.csv restarts with the resumed run's first step (the rows before the
+    // interruption are not in the checkpoint); the energy check keeps the scene's initial energy
+    // as its baseline (the liquid box at rest: a perturbation's kinetic energy is not counted), so
+    // a resumed run gets no fresh allowance.
     surface_.clear();
+    if (opt_.two_fluid) initial_energy_baseline();
     ns_->restored(long(step));
   }
 
@@ -358,12 +363,12 @@ class NsModel final : public Model {
   // docs/ns.md) is a step past the scheme's stability limit. Without this check the 80 x 30 dam
   // break at time.cfl = 0.4 ran to its end with 4 times the energy it started with.
   std::string candidate_problem() const override {
-    if (!closed_ || surface_.empty()) return {};
+    if (!closed_ || !have_energy0_) return {};
     const auto mon = ns_->monitored();
     std::vector<std::string> vel;
     for (int c = 0; c < ns_->components(); ++c) vel.push_back(mon[std::size_t(c)].second);
     const Energy e = energy(vel, mon.back().second);
-    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(surface_.front().potential);
+    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(potential0_);
     if (!(total - energy0_ <= allowed)) {
       char buf[320];
       std::snprintf(buf, sizeof buf,
@@ -539,11 +544,35 @@ class NsModel final : public Model {
     return {e[0], e[1], e[2]};
   }
 
+  // The energy of the scene's initial state (the liquid box at rest), without touching the store.
+  void initial_energy_baseline() {
+    const Grid g = grid_;
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    for (int d = 0; d < g.dim; ++d) { lo[d] = liquid_lo_[std::size_t(d)]; hi[d] = liquid_hi_[std::size_t(d)]; }
+    const double rl = opt_.rho, ra = opt_.rho_air;
+    const std::array<double, 3> gr = opt_.gravity;
+    double pe = 0;
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) {
+          const double al = box_overlap(g, lo, hi, i, j, k);
+          double height = -gr[0] * (g.centre(0, i) - g.lo[0]) - gr[1] * (g.centre(1, j) - g.lo[1]);
+          if (g.dim == 3) height -= gr[2] * (g.centre(2, k) - g.lo[2]);
+          pe += (al * rl + (1.0 - al) * ra) * height * g.cell_volume(i, j, k);
+        }
+    energy0_ = potential0_ = pe;
+    have_energy0_ = true;
+  }
+
   void record_surface(double t) {
     const Grid g = grid_;
     const Energy e = energy(ns_->velocity(), "alpha");
     SurfaceRow row{t, liquid_volume(), e.ke_liquid, e.ke_air, e.potential, g.dim == 2 ? surface_height(0) : 0.0};
-    if (surface_.empty()) energy0_ = e.ke_liquid + e.ke_air + e.potential;
+    if (!have_energy0_) {
+      energy0_ = e.ke_liquid + e.ke_air + e.potential;
+      potential0_ = e.potential;
+      have_energy0_ = true;
+    }
     surface_.push_back(row);
     if (surface_interval_ > 0 && t >= next_surface_ - 1e-12 * surface_interval_) {
       std::vector<double> h(std::size_t(g.n[0]));
@@ -792,7 +821,8 @@ class NsModel final : public Model {
   };
   std::vector<SurfaceRow> surface_;
   std::vector<std::pair<double, std::vector<double>>> heights_;
-  double surface_interval_ = 0, next_surface_ = 0, energy0_ = 0;
+  double surface_interval_ = 0, next_surface_ = 0, energy0_ = 0, potential0_ = 0;
+  bool have_energy0_ = false;
   bool closed_ = false;  // no inflow, outflow, moving wall or spinning solid: the energy can only fall
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
   double omega_ = 0.0;                 // their spin [rad/s]

@@ -228,7 +228,7 @@ TEST_CASE("ns.dam_break_martin_moyce") {
   // (viscosity only dissipates), and the air's kinetic energy a thousandth of the liquid's.
   const Run r = run_scene_file("dam_break.toml", {"grid.n=[80,30]", "output.interval=0"}, "dam_break");
   REQUIRE(r.outcome.code == exit_ok);
-  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-10);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);  // measured 3.5e-15
   CHECK(r.results.at("alpha_min") >= -1e-12);
   CHECK(r.results.at("alpha_max") <= 1.0 + 1e-12);
   std::vector<std::pair<double, double>> sim;  // (T, Z)
