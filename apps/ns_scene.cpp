@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "apps/common_keys.hpp"
@@ -14,6 +15,7 @@
 #include "core/atomic_file.hpp"
 #include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
+#include "kernels/mixture.hpp"
 #include "solvers/ns_stepper.hpp"
 
 namespace slurry {
@@ -283,9 +285,8 @@ class NsModel final : public Model {
     if (opt_.two_fluid) {
       // Exact cell fractions of the box (the overlap of each cell with it).
       const View a = store_["alpha"].view();
-      double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
-      for (int d = 0; d < g.dim; ++d) { lo[d] = liquid_lo_[std::size_t(d)]; hi[d] = liquid_hi_[std::size_t(d)]; }
-      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) { a(i, j, k) = box_overlap(g, lo, hi, i, j, k); });
+      const LiquidBox b = liquid_box();
+      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) { a(i, j, k) = box_overlap(g, b.lo, b.hi, i, j, k); });
       liquid0_ = liquid_volume();
       if (g.dim == 2 && !g.axisymmetric()) {
         front_a_ = liquid_hi_[0] - liquid_lo_[0];
@@ -338,6 +339,7 @@ class NsModel final : public Model {
     return {s.dt, buf};
   }
   void step(double t, double dt) override {
+    candidate_energy_.reset();
     last_ = ns_->step(dt);
     t_next_ = t + dt;
     pressure_iterations_ += last_.iterations;
@@ -353,7 +355,7 @@ class NsModel final : public Model {
     if (opt_.swirl) torque_.push_back({t_next_, torques()});
     residual_ = ns_->last_change_rate() * L_ / (U_ref_ * U_ref_);
     if (front_a_ > 0) front_.push_back({t_next_, front_position()});
-    if (opt_.two_fluid) record_surface(t_next_);
+    if (opt_.two_fluid) record_surface(t_next_, candidate_energy_ ? &*candidate_energy_ : nullptr);
   }
   double reference_scale(const std::string& f) const override { return f == "alpha" ? 1.0 : U_ref_; }
 
@@ -368,6 +370,7 @@ class NsModel final : public Model {
     std::vector<std::string> vel;
     for (int c = 0; c < ns_->components(); ++c) vel.push_back(mon[std::size_t(c)].second);
     const Energy e = energy(vel, mon.back().second);
+    candidate_energy_ = e;  // the state commit() makes current: record_surface reuses it
     const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(potential0_);
     if (!(total - energy0_ <= allowed)) {
       char buf[320];
@@ -509,11 +512,26 @@ class NsModel final : public Model {
       const double lo = a(i, j, 0), hi = a(i, j + 1, 0);
       if (lo >= 0.5 && hi < 0.5) return g.centre(1, j) + g.h[1] * (lo - 0.5) / (lo - hi);
     }
-    return a(i, 0, 0) >= 0.5 ? g.centre(1, 0) : g.lo[1];
+    return g.lo[1];  // (a liquid bottom cell under air has its crossing above it)
   }
-  // Liquid volume, each fluid's kinetic energy sum 1/2 rho_fluid phi_fluid |u|^2 V (the swirl
-  // included) and the height over the first column, for free_surface.csv; surface heights of
-  // every column every ns.surface_interval.
+  // The box of liquid at t = 0 (ns.liquid_lo, ns.liquid_hi; unit extent in missing directions).
+  struct LiquidBox {
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  };
+  LiquidBox liquid_box() const {
+    LiquidBox b;
+    for (int d = 0; d < grid_.dim; ++d) {
+      b.lo[d] = liquid_lo_[std::size_t(d)];
+      b.hi[d] = liquid_hi_[std::size_t(d)];
+    }
+    return b;
+  }
+  // -g.(x - lo) at the centre of cell (i, j, k): the potential energy per unit mass [J/kg].
+  static double geopotential(const Grid& g, const std::array<double, 3>& gr, int i, int j, int k) {
+    double h = -gr[0] * (g.centre(0, i) - g.lo[0]) - gr[1] * (g.centre(1, j) - g.lo[1]);
+    if (g.dim == 3) h -= gr[2] * (g.centre(2, k) - g.lo[2]);
+    return h;
+  }
   // Kinetic energy of the liquid and of the air, and the potential energy of both (-rho g.x V
   // summed, from the grid's lower corner) of the state in the fields named (velocity components
   // then alpha) [J/m in 2-D, J otherwise].
@@ -536,10 +554,8 @@ class NsModel final : public Model {
           double q = u(i, j, k) * u(i, j, k) + v(i, j, k) * v(i, j, k);
           if (has_w) q += w(i, j, k) * w(i, j, k);
           const double al = std::clamp(a(i, j, k), 0.0, 1.0), V = g.cell_volume(i, j, k);
-          double height = -gr[0] * (g.centre(0, i) - g.lo[0]) - gr[1] * (g.centre(1, j) - g.lo[1]);
-          if (g.dim == 3) height -= gr[2] * (g.centre(2, k) - g.lo[2]);
-          const double rho = al * rl + (1.0 - al) * ra;
-          return std::array<double, 3>{0.5 * rl * al * q * V, 0.5 * ra * (1.0 - al) * q * V, rho * height * V};
+          return std::array<double, 3>{0.5 * rl * al * q * V, 0.5 * ra * (1.0 - al) * q * V,
+                                       mixture::property(al, rl, ra) * geopotential(g, gr, i, j, k) * V};
         });
     return {e[0], e[1], e[2]};
   }
@@ -547,26 +563,24 @@ class NsModel final : public Model {
   // The energy of the scene's initial state (the liquid box at rest), without touching the store.
   void initial_energy_baseline() {
     const Grid g = grid_;
-    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
-    for (int d = 0; d < g.dim; ++d) { lo[d] = liquid_lo_[std::size_t(d)]; hi[d] = liquid_hi_[std::size_t(d)]; }
+    const LiquidBox b = liquid_box();
     const double rl = opt_.rho, ra = opt_.rho_air;
     const std::array<double, 3> gr = opt_.gravity;
-    double pe = 0;
-    for (int k = 0; k < g.n[2]; ++k)
-      for (int j = 0; j < g.n[1]; ++j)
-        for (int i = 0; i < g.n[0]; ++i) {
-          const double al = box_overlap(g, lo, hi, i, j, k);
-          double height = -gr[0] * (g.centre(0, i) - g.lo[0]) - gr[1] * (g.centre(1, j) - g.lo[1]);
-          if (g.dim == 3) height -= gr[2] * (g.centre(2, k) - g.lo[2]);
-          pe += (al * rl + (1.0 - al) * ra) * height * g.cell_volume(i, j, k);
-        }
+    const double pe = parallel_reduce(
+        "ns_initial_energy", cell_box(g.n), 0.0, [](double x, double y) { return x + y; }, [=](int i, int j, int k) {
+          return mixture::property(box_overlap(g, b.lo, b.hi, i, j, k), rl, ra) * geopotential(g, gr, i, j, k) * g.cell_volume(i, j, k);
+        });
     energy0_ = potential0_ = pe;
     have_energy0_ = true;
   }
 
-  void record_surface(double t) {
+  // Liquid volume, each fluid's kinetic energy sum 1/2 rho_fluid phi_fluid |u|^2 V (the swirl
+  // included), the potential energy and the height over the first column, for free_surface.csv;
+  // surface heights of every column every ns.surface_interval. `known`: the energy of this state
+  // if the step's check already summed it.
+  void record_surface(double t, const Energy* known = nullptr) {
     const Grid g = grid_;
-    const Energy e = energy(ns_->velocity(), "alpha");
+    const Energy e = known ? *known : energy(ns_->velocity(), "alpha");
     SurfaceRow row{t, liquid_volume(), e.ke_liquid, e.ke_air, e.potential, g.dim == 2 ? surface_height(0) : 0.0};
     if (!have_energy0_) {
       energy0_ = e.ke_liquid + e.ke_air + e.potential;
@@ -823,6 +837,7 @@ class NsModel final : public Model {
   std::vector<std::pair<double, std::vector<double>>> heights_;
   double surface_interval_ = 0, next_surface_ = 0, energy0_ = 0, potential0_ = 0;
   bool have_energy0_ = false;
+  mutable std::optional<Energy> candidate_energy_;  // of the step's candidate, once the check summed it
   bool closed_ = false;  // no inflow, outflow, moving wall or spinning solid: the energy can only fall
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
   double omega_ = 0.0;                 // their spin [rad/s]

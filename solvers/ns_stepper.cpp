@@ -567,7 +567,7 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
   visc_stats_ = SolveStats{};
   visc_stats_.converged = true;
   for (int c = 0; c < nc_; ++c) {
-    const ConstView un = s_[(*base_)[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
+    const ConstView un = s_[base()[std::size_t(c)]].view(), e1 = s_[e1_[std::size_t(c)]].view(), e2 = s_[e2_[std::size_t(c)]].view();
     const View o = s_[out[std::size_t(c)]].view();
     if (theta_step_ == 0.0) {
       parallel_for("ns_predict_explicit", cell_box(g.n), [=](int i, int j, int k) {
@@ -618,7 +618,7 @@ SolveStats NsStepper::project(const std::vector<std::string>& out, double dt, bo
   }
   proj_.set_absolute_tolerance(opt_.divergence_floor * sqrt_volume_ / dt);
   // (Only the in-plane components of `out` are projected: the swirl has no pressure.)
-  const SolveStats st = approximate_projection(out, *base_, 1.0 / dt, last ? "gp_next_" : nullptr,
+  const SolveStats st = approximate_projection(out, base(), 1.0 / dt, last ? "gp_next_" : nullptr,
                                                cell_field("phi__next"), 1.0 / dt, 1.0 / dt);
   for (int d = 0; d < g.dim; ++d) {
     const View o = s_[out[std::size_t(d)]].view();
@@ -671,9 +671,8 @@ SolveStats NsStepper::step(double dt) {
 
 SolveStats NsStepper::step_heun(double dt) {
   const bool advect = !carried_;
-  base_ = carried_ ? &adv_ : &vel_;
-  explicit_part(*base_, e1_, "U_adv_", advect);
-  implicit_operator_at_old(*base_);
+  explicit_part(base(), e1_, "U_adv_", advect);
+  implicit_operator_at_old(base());
   predict(star_, false, dt);
   project(star_, dt, false);
   faces_from_projection("U_star_", dt);

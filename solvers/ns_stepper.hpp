@@ -222,9 +222,9 @@ class NsStepper {
   bool variable_ = false, has_solid_ = false;
   double omega_ = 0.0;
   std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;
-  // The velocity a step's stages start from: u^n, or (consistent transport) the advected u__A.
-  std::vector<std::string> adv_;
-  const std::vector<std::string>* base_ = &vel_;
+  std::vector<std::string> adv_;  // the advected u__A of consistent transport
+  // The velocity a step's stages start from: u^n, or (consistent transport) u__A.
+  const std::vector<std::string>& base() const { return carried_ ? adv_ : vel_; }
   std::unique_ptr<CarriedVelocity> carried_;
   std::vector<std::string> force_, beta_external_;
   std::string source_;
