@@ -209,7 +209,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     const double t_target = output_time(next_out);
     DtLimit lim = model.stable_dt(t);
     double dt = lim.dt;
-    if (!(dt > 0)) return {exit_blowup, step, t, "no valid time step at t = " + num(t) + " s (" + lim.what + " gives dt = " + num(dt) + ")"};
+    if (!(dt > 0)) return {exit_blowup, step, t, "no valid time step at t = " + num(t) + " s (" + lim.what + " gives dt = " + num(dt) + ")", first_step};
     const double remaining = t_target - t;
     bool landing = false;
     if (dt >= remaining * (1 - 1e-12) || remaining <= 1e-12 * t_scale) {
@@ -228,7 +228,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
           << "): " << bad << "; the last good state (step " << step << ", t = " << num(t) << " s) is in "
           << (out / "last_good.h5").string();
       if (log) progress.message("error: " + why.str());
-      return {exit_blowup, step, t, why.str()};
+      return {exit_blowup, step, t, why.str(), first_step};
     }
 
     if ((step + 1) % rc.check_interval == 0 || landing) {
@@ -249,7 +249,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
         why << "; the last good state (step " << step << ", t = " << num(t) << " s) is in "
             << (out / "last_good.h5").string();
         if (log) progress.message("error: " + why.str());
-        return {exit_blowup, step, t, why.str()};
+        return {exit_blowup, step, t, why.str(), first_step};
       }
     }
     model.commit();

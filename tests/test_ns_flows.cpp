@@ -320,6 +320,28 @@ TEST_CASE("ns.dam_break_past_the_time_step_limit") {
   CHECK(r.outcome.message.find("lower time.cfl") != std::string::npos);
 }
 
+TEST_CASE("ns.energy_check_keeps_its_baseline_across_a_restart") {
+  // The same run past the step limit, stopped 2 steps before the energy check fires and resumed
+  // from its checkpoint, must stop at the same step: a resumed run that measured from its own
+  // start (a fresh allowance on the energy already gained) would stop later or not at all.
+  const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/dam_break.toml";
+  const std::vector<std::string> sets = {"grid.n=[80,30]", "time.cfl=0.4", "output.interval=0"};
+  const auto dir = test::scratch_dir("energy_restart");
+  const test::Ran full = test::run_file(file, sets, (dir / "full").string());
+  REQUIRE(full.outcome.code == exit_blowup);
+  REQUIRE(full.outcome.step > 20);
+  auto first = sets;
+  first.push_back("time.max_steps=" + std::to_string(full.outcome.step - 2));
+  const test::Ran part = test::run_file(file, first, (dir / "split").string());
+  REQUIRE(part.outcome.code == exit_ok);
+  const test::Ran rest = test::run_file(file, sets, (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
+  MESSAGE("uninterrupted: stopped at step " << full.outcome.step << "; resumed at " << rest.outcome.first_step
+                                            << ": stopped at step " << rest.outcome.step);
+  CHECK(rest.outcome.first_step == part.outcome.step);
+  CHECK(rest.outcome.code == exit_blowup);
+  CHECK(rest.outcome.step == full.outcome.step);
+}
+
 TEST_CASE("ns.cheap_steps_keep_the_answer") {
   // The cavity at Re 100 on 64^2 to its steady state with the automatic viscosity (implicit on
   // every step here: the CFL step is 4 times the explicit limit) and the solvers' absolute
