@@ -292,7 +292,12 @@ TEST_CASE("ns.dam_break_transport_pair") {
   // the energy of the closed box grows (measured: 177 % above its start by T = 3.6 when the check
   // is off) and the run is stopped with the energy check's message (exit 3). Moving momentum with
   // the mass the VOF moves, the same run reaches T = 3.6 with the energy never 0.5 % above its
-  // start (measured 0.40 %).
+  // start (measured 0.40 %). Not run under the sanitizers (27 s in Release, past CTest's 300 s
+  // there): the same transport and check run in ns.dam_break_martin_moyce and
+  // ns.dam_break_past_the_time_step_limit.
+#if defined(__SANITIZE_ADDRESS__)
+  SLURRY_SKIP_IF(true, "a 27 s Release run; the sanitizer build runs the same code on 80 x 30 in ns.dam_break_martin_moyce");
+#endif
   const std::vector<std::string> base = {"output.interval=0", "ns.surface_interval=0"};
   auto with = [&](const char* m) {
     std::vector<std::string> s = base;
