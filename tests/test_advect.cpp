@@ -3,6 +3,8 @@
 // of the unlimited scheme that the limiters exist to prevent.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 
 #include "core/parallel.hpp"
@@ -98,7 +100,7 @@ t_end = 2.0
     const Ran r = run_text(vortex, {"advect.scheme=" + scheme}, dir.string());
     INFO(scheme);
     REQUIRE(r.outcome.code == exit_ok);
-    CHECK(r.outcome.t == doctest::Approx(2.0));  // the whole period: the bounds of a run cut short prove nothing
+    CHECK(r.outcome.t == test::near(2.0));  // the whole period: the bounds of a run cut short prove nothing
     CHECK(r.results.at("c_min") >= -1e-15);
     CHECK(r.results.at("c_max") <= 1.0 + 1e-15);
   }
@@ -116,7 +118,7 @@ TEST_CASE("advect.square_bounded_by_tvd_not_by_central") {
     const RunOutcome o = run_scene(l, opt);
     INFO(scheme);
     REQUIRE(o.code == exit_ok);
-    CHECK(o.t == doctest::Approx(l.time.t_end));  // the whole period
+    CHECK(o.t == test::near(l.time.t_end));  // the whole period
     std::map<std::string, double> r;
     for (const auto& x : l.model->results(o.t)) r[x.name] = x.value;
     CHECK(r.at("c_min") >= -1e-14);

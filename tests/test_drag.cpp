@@ -2,6 +2,8 @@
 // ODE it solves, from weak (k dt = 1e-3) to stiff (1e6) coupling.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 
 #include "kernels/drag_exchange.hpp"
@@ -63,8 +65,8 @@ TEST_CASE("drag.exchange_matches_the_ode_from_weak_to_stiff") {
       }
       // The stiff limit: the common velocity, exactly the momentum-weighted mean.
       if (kdt >= 1e3) {
-        CHECK(us == doctest::Approx(p0 / (c.ms + c.mf)).epsilon(1e-14));
-        CHECK(uf == doctest::Approx(p0 / (c.ms + c.mf)).epsilon(1e-14));
+        CHECK(us == test::near(p0 / (c.ms + c.mf)).epsilon(1e-14));
+        CHECK(uf == test::near(p0 / (c.ms + c.mf)).epsilon(1e-14));
       }
     }
   }
@@ -87,6 +89,6 @@ TEST_CASE("drag.exchange_edge_cases") {
   CHECK(a.uf == 1.0);
   // Equal masses: symmetric about the mean.
   a = drag::exchange(1.0, -1.0, 3.0, 3.0, 1.5, 1.0);  // k = 1
-  CHECK(a.us == doctest::Approx(std::exp(-1.0)).epsilon(1e-15));
-  CHECK(a.uf == doctest::Approx(-std::exp(-1.0)).epsilon(1e-15));
+  CHECK(a.us == test::near(std::exp(-1.0)).epsilon(1e-15));
+  CHECK(a.uf == test::near(-std::exp(-1.0)).epsilon(1e-15));
 }

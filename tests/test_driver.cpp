@@ -1,6 +1,8 @@
 // The run loop: restart equality, output times, blow-up detection and its robust counterpart.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -41,7 +43,7 @@ TEST_CASE("run.restart_equals_uninterrupted") {
     std::snprintf(name, sizeof name, "snapshot_%06d.h5", k);
     const Snapshot sa = read_snapshot((dir / "full" / name).string());
     const Snapshot sb = read_snapshot((dir / "split" / name).string());
-    CHECK(sa.meta.time == doctest::Approx(0.1 * k).epsilon(1e-14));
+    CHECK(sa.meta.time == test::near(0.1 * k).epsilon(1e-14));
     CHECK(sa.meta.time == sb.meta.time);
     CHECK(sa.fields.at("c").values == sb.fields.at("c").values);
   }

@@ -6,6 +6,8 @@
 
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -91,17 +93,18 @@ TEST_CASE("granular.shear_friction_and_bagnold_scaling_at_three_rates") {
                       "shear" + u);
     REQUIRE(r.outcome.code == 0);
     const double gamma = r.results.at("shear_rate");
-    CHECK(gamma == doctest::Approx(2 * U / 0.01).epsilon(1e-3));
-    CHECK(r.results.at("shear_friction_theory") == doctest::Approx(granular::steady_shear_friction(m, 1000.0)).epsilon(1e-4));
-    CHECK(r.results.at("shear_friction") == doctest::Approx(r.results.at("shear_friction_theory")).epsilon(1e-3));
-    CHECK(r.results.at("T_mean") == doctest::Approx(r.results.at("shear_T_theory")).epsilon(2e-3));
+    CHECK(gamma == test::near(2 * U / 0.01).epsilon(1e-3));
+    // (The theory at the run's mean density, 1.5e-4 from its value at the initial 1000 kg/m^3.)
+    CHECK(r.results.at("shear_friction_theory") == test::near(granular::steady_shear_friction(m, 1000.0)).epsilon(3e-4));
+    CHECK(r.results.at("shear_friction") == test::near(r.results.at("shear_friction_theory")).epsilon(1e-3));
+    CHECK(r.results.at("T_mean") == test::near(r.results.at("shear_T_theory")).epsilon(2e-3));
     CHECK(r.results.at("T_mean") > 10 * r.initial.at("T_mean"));  // found by the balance, not the start
     CHECK(std::fabs(r.results.at("mass_change_relative")) < 1e-13);
     P.push_back(r.results.at("P_mean"));
   }
   MESSAGE("P at gamma 50, 100, 200 1/s: " << P[0] << " " << P[1] << " " << P[2] << " Pa");
-  CHECK(P[1] / P[0] == doctest::Approx(4.0).epsilon(5e-3));
-  CHECK(P[2] / P[1] == doctest::Approx(4.0).epsilon(5e-3));
+  CHECK(P[1] / P[0] == test::near(4.0).epsilon(5e-3));
+  CHECK(P[2] / P[1] == test::near(4.0).epsilon(5e-3));
 }
 
 TEST_CASE("granular.shear_from_rest_develops_the_linear_profile") {
@@ -110,8 +113,8 @@ TEST_CASE("granular.shear_from_rest_develops_the_linear_profile") {
   const Ran r = run("shear_cell.toml", {"granular.initial=rest", "time.t_end=3.0"}, "shear_rest");
   REQUIRE(r.outcome.code == 0);
   CHECK(r.initial.at("T_mean") < 1.1e-4);
-  CHECK(r.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
-  CHECK(r.results.at("shear_friction") == doctest::Approx(r.results.at("shear_friction_theory")).epsilon(1e-3));
+  CHECK(r.results.at("shear_rate") == test::near(100.0).epsilon(1e-3));
+  CHECK(r.results.at("shear_friction") == test::near(r.results.at("shear_friction_theory")).epsilon(1e-3));
 }
 
 TEST_CASE("granular.shear_wave_decays_at_the_viscous_rate") {
@@ -146,8 +149,8 @@ TEST_CASE("granular.shear_wave_decays_at_the_viscous_rate") {
   const double kh2 = 4 * std::pow(std::sin(0.5 * k * h), 2) / (h * h);
   const double expected = 2 * std::log(1 + nu * kh2 * dt) / dt;
   MESSAGE("shear wave: kinetic energy decays at " << rate << " 1/s, expected " << expected << " (2 nu k^2 = " << 2 * nu * k * k << ")");
-  CHECK(rate == doctest::Approx(expected).epsilon(2e-3));
-  CHECK(r.results.at("T_mean") == doctest::Approx(T0).epsilon(1e-4));
+  CHECK(rate == test::near(expected).epsilon(2e-3));
+  CHECK(r.results.at("T_mean") == test::near(T0).epsilon(1e-4));
 }
 
 TEST_CASE("granular.dense_shear_friction_is_rate_independent") {
@@ -159,16 +162,16 @@ TEST_CASE("granular.dense_shear_friction_is_rate_independent") {
                       {"granular.rho0=1400", "boundary.y_hi.velocity=[" + u + ",0.0]", "boundary.y_lo.velocity=[-" + u + ",0.0]"},
                       "dense" + u);
     REQUIRE(r.outcome.code == 0);
-    CHECK(r.results.at("shear_friction") == doctest::Approx(r.results.at("shear_friction_theory")).epsilon(2e-3));
+    CHECK(r.results.at("shear_friction") == test::near(r.results.at("shear_friction_theory")).epsilon(2e-3));
     mu.push_back(r.results.at("shear_friction"));
     P.push_back(r.results.at("P_mean"));
   }
-  CHECK(mu[1] == doctest::Approx(mu[0]).epsilon(2e-3));
+  CHECK(mu[1] == test::near(mu[0]).epsilon(2e-3));
   // Not Bagnold: P = P_K + P_Y with P_K ~ gamma^2 and P_Y rate-independent, at the mean density.
   const granular::Material m = beads();
   const double PY = granular::yield_pressure(m, 1400.0), PK = P[0] - PY;
   CHECK(PK > 0.0);
-  CHECK(P[1] / P[0] == doctest::Approx((16 * PK + PY) / (PK + PY)).epsilon(1e-3));
+  CHECK(P[1] / P[0] == test::near((16 * PK + PY) / (PK + PY)).epsilon(1e-3));
 }
 
 TEST_CASE("granular.settled_column_matches_the_hydrostatic_ode") {
@@ -334,11 +337,11 @@ TEST_CASE("granular.sheared_annulus_keeps_the_friction_law_and_bagnold_scaling")
     REQUIRE(r.outcome.code == 0);
     MESSAGE("annulus at " << U << " m/s: friction " << r.results.at("shear_friction") << " (theory "
                           << r.results.at("shear_friction_theory") << ")");
-    CHECK(r.results.at("shear_friction") == doctest::Approx(r.results.at("shear_friction_theory")).epsilon(0.005));
+    CHECK(r.results.at("shear_friction") == test::near(r.results.at("shear_friction_theory")).epsilon(0.005));
     CHECK(std::fabs(r.results.at("mass_change_relative")) < 1e-13);
     P.push_back(r.results.at("P_mean"));
   }
-  CHECK(P[1] / P[0] == doctest::Approx(4.0).epsilon(1e-3));
+  CHECK(P[1] / P[0] == test::near(4.0).epsilon(1e-3));
   // At the mill's radius (r = 0.1 m, a 10 mm gap) the beads stratify (rho 430 to 1310) and the local
   // friction law fails, but the steady angular-momentum flux r^2 tau_r_theta is the same through
   // every face: the swirl's momentum balance with its hoop terms.
@@ -408,8 +411,8 @@ TEST_CASE("granular.three_dimensional_cooling_and_shear") {
                      "granular.initial=rest", "time.t_end=3.0"},
                     "shear3d");
   REQUIRE(s.outcome.code == 0);
-  CHECK(s.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
-  CHECK(s.results.at("shear_friction") == doctest::Approx(s.results.at("shear_friction_theory")).epsilon(1e-3));
+  CHECK(s.results.at("shear_rate") == test::near(100.0).epsilon(1e-3));
+  CHECK(s.results.at("shear_friction") == test::near(s.results.at("shear_friction_theory")).epsilon(1e-3));
 }
 
 TEST_CASE("granular.restart_equals_uninterrupted") {
@@ -438,10 +441,10 @@ TEST_CASE("granular.coulomb_walls_slip_at_their_friction") {
   // and carry tau = mu_w P (so does the whole layer: tau is uniform); with mu_w = 0.5 they hold.
   const Ran slip = run("shear_cell.toml", {"granular.coulomb_walls=[\"y_lo\",\"y_hi\"]", "granular.wall_friction=0.2"}, "coulomb02");
   REQUIRE(slip.outcome.code == 0);
-  CHECK(slip.results.at("shear_friction") == doctest::Approx(0.2).epsilon(5e-3));
+  CHECK(slip.results.at("shear_friction") == test::near(0.2).epsilon(5e-3));
   CHECK(slip.results.at("shear_rate") < 0.8 * 100.0);  // the walls slip: less shear inside
   const Ran hold = run("shear_cell.toml", {"granular.coulomb_walls=[\"y_lo\",\"y_hi\"]", "granular.wall_friction=0.5"}, "coulomb05");
   REQUIRE(hold.outcome.code == 0);
-  CHECK(hold.results.at("shear_rate") == doctest::Approx(100.0).epsilon(1e-3));
-  CHECK(hold.results.at("shear_friction") == doctest::Approx(hold.results.at("shear_friction_theory")).epsilon(1e-3));
+  CHECK(hold.results.at("shear_rate") == test::near(100.0).epsilon(1e-3));
+  CHECK(hold.results.at("shear_friction") == test::near(hold.results.at("shear_friction_theory")).epsilon(1e-3));
 }

@@ -3,6 +3,8 @@
 // mapping from bead data.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -30,7 +32,7 @@ Material beads() {
 TEST_CASE("granular.laws_G_and_pressure") {
   const Material m = beads();
   CHECK(G(0.0, m.rho_cp) == 1.0);
-  CHECK(G(0.5 * m.rho_cp, m.rho_cp) == doctest::Approx(2.0));
+  CHECK(G(0.5 * m.rho_cp, m.rho_cp) == test::near(2.0));
   CHECK(std::isinf(G(m.rho_cp, m.rho_cp)));
   CHECK(std::isinf(G(1.1 * m.rho_cp, m.rho_cp)));
   // At or above close packing every law says +infinity (never NaN), also at T = 0.
@@ -43,11 +45,11 @@ TEST_CASE("granular.laws_G_and_pressure") {
     CHECK((std::isinf(t.eta) && std::isinf(t.zeta) && std::isinf(t.lambda) && std::isinf(t.eps)));
   }
   // P_K = T rho G; P_Y vanishes up to rho_co and grows continuously from it.
-  CHECK(kinetic_pressure(m, 1920, 0.01) == doctest::Approx(0.01 * 1920 * 2.0));
+  CHECK(kinetic_pressure(m, 1920, 0.01) == test::near(0.01 * 1920 * 2.0));
   CHECK(yield_pressure(m, 2999) == 0.0);
   CHECK(yield_pressure(m, m.rho_co) == 0.0);
   CHECK(yield_pressure(m, m.rho_co + 1e-6) < 1e-7);
-  CHECK(yield_pressure(m, 3500) == doctest::Approx(1e-3 * 500 / (1 - 3500.0 / 3840)));
+  CHECK(yield_pressure(m, 3500) == test::near(1e-3 * 500 / (1 - 3500.0 / 3840)));
   // A packing at rest (T = 0) above rho_co still carries a pressure; below it none.
   CHECK(pressure(m, 3500, 0.0) > 0.0);
   CHECK(pressure(m, 2500, 0.0) == 0.0);
@@ -62,7 +64,7 @@ TEST_CASE("granular.laws_pressure_derivative_matches_finite_differences") {
     if (std::fabs(rho - m.rho_co) < 1.0) continue;  // the kink at rho_co
     const double h = 1e-4 * std::min({rho, m.rho_cp - rho, std::fabs(rho - m.rho_co)});  // within the smooth piece
     const double fd = (pressure(m, rho + h, T) - pressure(m, rho - h, T)) / (2 * h);
-    CHECK(pressure_density_derivative(m, rho, T) == doctest::Approx(fd).epsilon(1e-5));
+    CHECK(pressure_density_derivative(m, rho, T) == test::near(fd).epsilon(1e-5));
   }
 }
 
@@ -75,19 +77,19 @@ TEST_CASE("granular.laws_transport_is_kinetic_times_dense_factor") {
     const double rho = 1 + (m.rho_cp - 10) * U(rng), T = 1e-8 + 0.1 * U(rng);
     const double g = G(rho, m.rho_cp), sT = std::sqrt(T), F = dense_factor(m, rho, T);
     if (rho > m.rho_co) ++dense;
-    CHECK(F == doctest::Approx(1.0 + yield_pressure(m, rho) / kinetic_pressure(m, rho, T)).epsilon(1e-12));
+    CHECK(F == test::near(1.0 + yield_pressure(m, rho) / kinetic_pressure(m, rho, T)).epsilon(1e-12));
     const Transport t = transport(m, rho, T);
-    CHECK(t.eta == doctest::Approx(m.eta0 * sT * g * F).epsilon(1e-12));
-    CHECK(t.zeta == doctest::Approx(m.zeta0 * sT * g * F).epsilon(1e-12));
-    CHECK(t.lambda == doctest::Approx(m.lambda0 * sT * g * F).epsilon(1e-12));
-    CHECK(t.eps == doctest::Approx(m.eps0 * sT * rho * rho * g * F).epsilon(1e-12));
-    CHECK(pressure(m, rho, T) == doctest::Approx(kinetic_pressure(m, rho, T) * F).epsilon(1e-12));
+    CHECK(t.eta == test::near(m.eta0 * sT * g * F).epsilon(1e-12));
+    CHECK(t.zeta == test::near(m.zeta0 * sT * g * F).epsilon(1e-12));
+    CHECK(t.lambda == test::near(m.lambda0 * sT * g * F).epsilon(1e-12));
+    CHECK(t.eps == test::near(m.eps0 * sT * rho * rho * g * F).epsilon(1e-12));
+    CHECK(pressure(m, rho, T) == test::near(kinetic_pressure(m, rho, T) * F).epsilon(1e-12));
   }
   CHECK(dense > 200);
   // Below rho_co nothing is left at T = 0; above it the viscosity diverges (the plastic limit).
   CHECK(transport(m, 2000, 0.0).eta == 0.0);
   CHECK(std::isinf(transport(m, 3500, 0.0).eta));
-  CHECK(transport(m, 3500, 1e-12).eta / transport(m, 3500, 1e-10).eta == doctest::Approx(10.0).epsilon(1e-3));  // ~ 1/sqrt(T)
+  CHECK(transport(m, 3500, 1e-12).eta / transport(m, 3500, 1e-10).eta == test::near(10.0).epsilon(1e-3));  // ~ 1/sqrt(T)
 }
 
 TEST_CASE("granular.laws_steady_shear_friction_and_bagnold") {
@@ -101,14 +103,14 @@ TEST_CASE("granular.laws_steady_shear_friction_and_bagnold") {
       const Transport t = transport(m, rho, T);
       CAPTURE(rho);
       CAPTURE(gamma);
-      CHECK(2.0 / 3.0 * t.eta * gamma * gamma == doctest::Approx(rho * t.eps * T).epsilon(1e-12));
-      CHECK(t.eta * gamma / pressure(m, rho, T) == doctest::Approx(steady_shear_friction(m, rho)).epsilon(1e-12));
+      CHECK(2.0 / 3.0 * t.eta * gamma * gamma == test::near(rho * t.eps * T).epsilon(1e-12));
+      CHECK(t.eta * gamma / pressure(m, rho, T) == test::near(steady_shear_friction(m, rho)).epsilon(1e-12));
       // Bagnold: the kinetic pressure grows as the square of the rate.
       CHECK(kinetic_pressure(m, rho, steady_shear_temperature(m, rho, 2 * gamma)) ==
-            doctest::Approx(4 * kinetic_pressure(m, rho, T)).epsilon(1e-12));
+            test::near(4 * kinetic_pressure(m, rho, T)).epsilon(1e-12));
     }
   }
-  CHECK(steady_shear_friction(m, 3000) == doctest::Approx(std::sqrt(1.5 * 0.4 * 2e-7 * 3000)));
+  CHECK(steady_shear_friction(m, 3000) == test::near(std::sqrt(1.5 * 0.4 * 2e-7 * 3000)));
 }
 
 TEST_CASE("granular.laws_homogeneous_cooling_is_the_ode_solution") {
@@ -138,7 +140,7 @@ TEST_CASE("granular.laws_homogeneous_cooling_is_the_ode_solution") {
   }
   // Haff's law at late times: T ~ (2 / (c t))^2 whatever T0.
   const double rho = 1500, c = m.eps0 * rho * rho * G(rho, m.rho_cp), t = 1e6;
-  CHECK(homogeneous_cooling_temperature(m, rho, 1.0, t) == doctest::Approx(4 / (c * c * t * t)).epsilon(1e-3));
+  CHECK(homogeneous_cooling_temperature(m, rho, 1.0, t) == test::near(4 / (c * c * t * t)).epsilon(1e-3));
   // Dense: frozen after the finite time.
   CHECK(homogeneous_cooling_temperature(m, 3500, 0.01, 1e9) == 0.0);
 }
@@ -149,16 +151,16 @@ TEST_CASE("granular.laws_kinetic_theory_mapping") {
   const Material m = kinetic_theory(d, rho_s, e, rho_ref, 0.64 * rho_s, 0.5 * rho_s, 1e-4);
   const double pi = 3.14159265358979323846, mass = rho_s * pi * d * d * d / 6, T = 0.01;
   // Dilute Chapman-Enskog viscosity and conductivity (G -> 1 as rho -> 0), per the header.
-  CHECK(m.eta0 * std::sqrt(T) == doctest::Approx(5 * mass * std::sqrt(T / pi) / (16 * d * d)).epsilon(1e-12));
-  CHECK(m.lambda0 * std::sqrt(T) == doctest::Approx(75 * mass * std::sqrt(T / pi) / (64 * d * d)).epsilon(1e-12));
+  CHECK(m.eta0 * std::sqrt(T) == test::near(5 * mass * std::sqrt(T / pi) / (16 * d * d)).epsilon(1e-12));
+  CHECK(m.lambda0 * std::sqrt(T) == test::near(75 * mass * std::sqrt(T / pi) / (64 * d * d)).epsilon(1e-12));
   // Jenkins-Savage dissipation at rho_ref (kinetic regime, G as g0): 3/2 rho eps T.
   const Material kinetic_only = [&] { Material k = m; k.rho_co = k.rho_cp; return k; }();
   const double nu = rho_ref / rho_s, g0 = G(rho_ref, m.rho_cp);
   CHECK(1.5 * rho_ref * transport(kinetic_only, rho_ref, T).eps * T ==
-        doctest::Approx(12 * (1 - e * e) * nu * nu * rho_s * g0 * std::pow(T, 1.5) / (d * std::sqrt(pi))).epsilon(1e-12));
+        test::near(12 * (1 - e * e) * nu * nu * rho_s * g0 * std::pow(T, 1.5) / (d * std::sqrt(pi))).epsilon(1e-12));
   // Lun et al.'s bulk viscosity at rho_ref.
   CHECK(transport(kinetic_only, rho_ref, T).zeta ==
-        doctest::Approx(4.0 / 3.0 * nu * nu * rho_s * d * g0 * (1 + e) * std::sqrt(T / pi)).epsilon(1e-12));
+        test::near(4.0 / 3.0 * nu * nu * rho_s * d * g0 * (1 + e) * std::sqrt(T / pi)).epsilon(1e-12));
   // The friction of steady shear at rho_ref: sqrt(5 (1 - e^2) / 8) = 0.345 for e = 0.9.
-  CHECK(steady_shear_friction(m, rho_ref) == doctest::Approx(std::sqrt(5 * (1 - e * e) / 8)).epsilon(1e-12));
+  CHECK(steady_shear_friction(m, rho_ref) == test::near(std::sqrt(5 * (1 - e * e) / 8)).epsilon(1e-12));
 }

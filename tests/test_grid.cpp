@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include "core/grid.hpp"
 
 using namespace slurry;
@@ -9,18 +11,18 @@ TEST_CASE("core.grid.cartesian_metric") {
   CHECK(g2.dim == 2);
   CHECK(g2.n[2] == 1);
   CHECK(g2.ghost_in(2) == 0);
-  CHECK(g2.cell_volume(3, 2, 0) == doctest::Approx(0.25 * 0.25));
-  CHECK(g2.face_area(0, 3, 2, 0) == doctest::Approx(0.25));  // dy x 1 m depth
-  CHECK(g2.face_area(1, 3, 2, 0) == doctest::Approx(0.25));
-  CHECK(g2.centre(0, 0) == doctest::Approx(0.125));
-  CHECK(g2.centre(0, -1) == doctest::Approx(-0.125));  // ghost
+  CHECK(g2.cell_volume(3, 2, 0) == test::near(0.25 * 0.25));
+  CHECK(g2.face_area(0, 3, 2, 0) == test::near(0.25));  // dy x 1 m depth
+  CHECK(g2.face_area(1, 3, 2, 0) == test::near(0.25));
+  CHECK(g2.centre(0, 0) == test::near(0.125));
+  CHECK(g2.centre(0, -1) == test::near(-0.125));  // ghost
 
   const Grid g3 = Grid::make(Geometry::cartesian3, {4, 5, 2}, {0, 0, 0}, {1, 1, 1}, 1);
   CHECK(g3.dim == 3);
-  CHECK(g3.cell_volume(0, 0, 0) == doctest::Approx(0.25 * 0.2 * 0.5));
-  CHECK(g3.face_area(0, 0, 0, 0) == doctest::Approx(0.2 * 0.5));
-  CHECK(g3.face_area(1, 0, 0, 0) == doctest::Approx(0.25 * 0.5));
-  CHECK(g3.face_area(2, 0, 0, 0) == doctest::Approx(0.25 * 0.2));
+  CHECK(g3.cell_volume(0, 0, 0) == test::near(0.25 * 0.2 * 0.5));
+  CHECK(g3.face_area(0, 0, 0, 0) == test::near(0.2 * 0.5));
+  CHECK(g3.face_area(1, 0, 0, 0) == test::near(0.25 * 0.5));
+  CHECK(g3.face_area(2, 0, 0, 0) == test::near(0.25 * 0.2));
 }
 
 TEST_CASE("core.grid.axisymmetric_metric") {
@@ -32,17 +34,17 @@ TEST_CASE("core.grid.axisymmetric_metric") {
   double total = 0;
   for (int i = 0; i < nr; ++i) {
     const double rm = r0 + i * dr, rp = rm + dr;
-    CHECK(g.cell_volume(i, 3, 0) == doctest::Approx(pi * (rp * rp - rm * rm) * dz).epsilon(1e-14));
-    CHECK(g.face_area(0, i, 3, 0) == doctest::Approx(2 * pi * rm * dz).epsilon(1e-14));  // cylinder
-    CHECK(g.face_area(1, i, 3, 0) == doctest::Approx(pi * (rp * rp - rm * rm)).epsilon(1e-14));  // annulus
+    CHECK(g.cell_volume(i, 3, 0) == test::near(pi * (rp * rp - rm * rm) * dz).epsilon(1e-14));
+    CHECK(g.face_area(0, i, 3, 0) == test::near(2 * pi * rm * dz).epsilon(1e-14));  // cylinder
+    CHECK(g.face_area(1, i, 3, 0) == test::near(pi * (rp * rp - rm * rm)).epsilon(1e-14));  // annulus
     for (int j = 0; j < nz; ++j) total += g.cell_volume(i, j, 0);
   }
   // The cells tile the hollow cylinder exactly.
-  CHECK(total == doctest::Approx(pi * (r1 * r1 - r0 * r0) * H).epsilon(1e-13));
+  CHECK(total == test::near(pi * (r1 * r1 - r0 * r0) * H).epsilon(1e-13));
   // The outer cylindrical face of the last ring is the whole outer wall.
   double outer = 0;
   for (int j = 0; j < nz; ++j) outer += g.face_area(0, nr, j, 0);
-  CHECK(outer == doctest::Approx(2 * pi * r1 * H).epsilon(1e-13));
+  CHECK(outer == test::near(2 * pi * r1 * H).epsilon(1e-13));
   // On the axis the face area vanishes: nothing crosses r = 0.
   const Grid ga = Grid::make(Geometry::axisymmetric, {4, 4, 1}, {0, 0, 0}, {1, 1, 0}, 2);
   CHECK(ga.face_area(0, 0, 0, 0) == 0.0);
@@ -50,6 +52,6 @@ TEST_CASE("core.grid.axisymmetric_metric") {
   for (int i = 0; i < nr; ++i) {
     const double rc = g.centre(0, i);
     CHECK(g.face_area(0, i + 1, 0, 0) - g.face_area(0, i, 0, 0) ==
-          doctest::Approx(g.cell_volume(i, 0, 0) / rc).epsilon(1e-12));
+          test::near(g.cell_volume(i, 0, 0) / rc).epsilon(1e-12));
   }
 }

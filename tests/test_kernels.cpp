@@ -2,6 +2,8 @@
 // by hand or an exact property.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 
 #include "core/field.hpp"
@@ -18,17 +20,17 @@ using namespace slurry;
 TEST_CASE("kernels.mixture_law") {
   CHECK(mixture::property(1.0, 1700.0, 1.2) == 1700.0);
   CHECK(mixture::property(0.0, 1700.0, 1.2) == 1.2);
-  CHECK(mixture::property(0.25, 1700.0, 1.2) == doctest::Approx(0.25 * 1700 + 0.75 * 1.2).epsilon(1e-15));
+  CHECK(mixture::property(0.25, 1700.0, 1.2) == test::near(0.25 * 1700 + 0.75 * 1.2).epsilon(1e-15));
   CHECK(mixture::property(1.001, 1700.0, 1.2) == 1700.0);  // clamped (1701.7 without)
   CHECK(mixture::property(-1e-3, 0.02, 1.8e-5) == 1.8e-5);
   // The face: 1 / (mean density); hydrostatic balance across a jump needs exactly that.
-  CHECK(mixture::face_beta(1000.0, 1.2) == doctest::Approx(1.0 / 500.6).epsilon(1e-15));
-  CHECK(mixture::face_viscosity(1e-3, 1.8e-5) == doctest::Approx(0.5 * (1e-3 + 1.8e-5)).epsilon(1e-15));
+  CHECK(mixture::face_beta(1000.0, 1.2) == test::near(1.0 / 500.6).epsilon(1e-15));
+  CHECK(mixture::face_viscosity(1e-3, 1.8e-5) == test::near(0.5 * (1e-3 + 1.8e-5)).epsilon(1e-15));
 }
 
 TEST_CASE("kernels.hoop_terms_conserve_angular_momentum") {
   // Solid-body rotation u_theta = Omega r: the centripetal term is Omega^2 r.
-  CHECK(hoop::centripetal(3.0 * 0.2, 0.2) == doctest::Approx(9.0 * 0.2).epsilon(1e-15));
+  CHECK(hoop::centripetal(3.0 * 0.2, 0.2) == test::near(9.0 * 0.2).epsilon(1e-15));
   // d(r u_theta)/dt = 0 along a radial path: r du_theta/dt + u_r u_theta = 0.
   const double r = 0.3, ur = 0.7, ut = 1.9;
   CHECK(r * hoop::coriolis(ur, ut, r) + ur * ut == doctest::Approx(0.0).epsilon(1e-15));
@@ -47,15 +49,15 @@ TEST_CASE("kernels.solid_wall_half_cell_terms") {
   m(2, 1) = 0.0;   // the solid cell, right of (1, 1)
   const viscous::FaceMu mu{mx, my, ConstView{}};
   const double h = 0.1, A = g.face_area(0, 2, 1, 0), V = g.cell_volume(1, 1, 0);
-  CHECK(viscous::solid_wall_coefficient(g, mu, m, 1, 1, 0) == doctest::Approx(2 * 0.02 * A / (h * V)).epsilon(1e-14));
+  CHECK(viscous::solid_wall_coefficient(g, mu, m, 1, 1, 0) == test::near(2 * 0.02 * A / (h * V)).epsilon(1e-14));
   CHECK(viscous::solid_wall_coefficient(g, mu, m, 0, 0, 0) == 0.0);   // no solid neighbour
   const double omega = 5.0, r_face = g.face(0, 2);
   CHECK(viscous::solid_wall_source(g, mu, m, omega, 1, 1, 0) ==
-        doctest::Approx(2 * 0.02 * A / (h * V) * omega * r_face).epsilon(1e-14));
+        test::near(2 * 0.02 * A / (h * V) * omega * r_face).epsilon(1e-14));
   // The cell above the solid (2, 2) sees it across a z face, at the cell's own radius.
   const double Az = g.face_area(1, 2, 2, 0), Vz = g.cell_volume(2, 2, 0);
   CHECK(viscous::solid_wall_source(g, mu, m, omega, 2, 2, 0) ==
-        doctest::Approx(2 * 0.02 * Az / (h * Vz) * omega * g.centre(0, 2)).epsilon(1e-14));
+        test::near(2 * 0.02 * Az / (h * Vz) * omega * g.centre(0, 2)).epsilon(1e-14));
 }
 
 TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {
@@ -68,13 +70,13 @@ TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {
       uy.view()(i, j) = -0.7 * g.face(1, j);
     }
   // uz is not read in 2-D; an empty view there trips GCC 12's -Warray-bounds once inlined.
-  CHECK(net_outflow(g, ux.view(), uy.view(), uy.view(), 2, 1, 0) / g.cell_volume(2, 1, 0) == doctest::Approx(-0.4).epsilon(1e-13));
+  CHECK(net_outflow(g, ux.view(), uy.view(), uy.view(), 2, 1, 0) / g.cell_volume(2, 1, 0) == test::near(-0.4).epsilon(1e-13));
   const Grid a = Grid::make(Geometry::axisymmetric, {5, 4, 1}, {0, 0, 0}, {1, 2, 0}, 1);
   Field ur("ur", "m/s", a), uz("uz", "m/s", a);
   for (int j = -1; j <= 4; ++j)
     for (int i = -1; i <= 5; ++i) ur.view()(i, j) = a.face(0, i);
   for (int i = 0; i < 5; ++i)
-    CHECK(net_outflow(a, ur.view(), uz.view(), uz.view(), i, 2, 0) / a.cell_volume(i, 2, 0) == doctest::Approx(2.0).epsilon(1e-13));
+    CHECK(net_outflow(a, ur.view(), uz.view(), uz.view(), i, 2, 0) / a.cell_volume(i, 2, 0) == test::near(2.0).epsilon(1e-13));
 }
 
 TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
@@ -97,9 +99,9 @@ TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
     // x face between cells (3, 4) and (4, 4), at x = g.face(0, 4), y = centre(1, 4).
     const double xf = g.face(0, 4), yc = g.centre(1, 4);
     const double exact = 1.0 + 2.0 * (xf - 0.5 * U * dt) - 3.0 * (yc - 0.5 * Vv * dt);
-    CHECK(es.at(0, 3, 4, 0, true) == doctest::Approx(exact).epsilon(1e-13));   // from the low cell
-    CHECK(es.at(0, 4, 4, 0, false) == doctest::Approx(exact).epsilon(1e-13));  // from the high cell
-    CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
+    CHECK(es.at(0, 3, 4, 0, true) == test::near(exact).epsilon(1e-13));   // from the low cell
+    CHECK(es.at(0, 4, 4, 0, false) == test::near(exact).epsilon(1e-13));  // from the high cell
+    CHECK(es.upwind(0, 4, 4, 0, U) == test::near(exact).epsilon(1e-13));
   }
   // Where the two sides differ (a kink at the face), the upwind state is the side the velocity
   // comes from.
@@ -108,10 +110,10 @@ TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
   {
     const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::minmod};
     const double from_lo = es.at(0, 3, 4, 0, true), from_hi = es.at(0, 4, 4, 0, false);
-    CHECK(from_lo != doctest::Approx(from_hi));
+    CHECK(from_lo != test::near(from_hi));
     CHECK(es.upwind(0, 4, 4, 0, +0.5) == from_lo);
     CHECK(es.upwind(0, 4, 4, 0, -0.5) == from_hi);
-    CHECK(es.upwind(0, 4, 4, 0, 0.0) == doctest::Approx(0.5 * (from_lo + from_hi)));
+    CHECK(es.upwind(0, 4, 4, 0, 0.0) == test::near(0.5 * (from_lo + from_hi)));
   }
   for (int j = -2; j < 10; ++j)
     for (int i = -2; i < 10; ++i) q(i, j) = 1.0 + 2.0 * g.centre(0, i) - 3.0 * g.centre(1, j);
@@ -119,7 +121,7 @@ TEST_CASE("kernels.bcg_edge_state_exact_for_linear_advection") {
   for (double& x : s["f"].storage()) x = 4.0;
   const bcg::EdgeState es{g, q, f, {u, v, ConstView{}}, dt, Reconstruction::van_leer};
   const double exact = 1.0 + 2.0 * (g.face(0, 4) - 0.5 * U * dt) - 3.0 * (g.centre(1, 4) - 0.5 * Vv * dt) + 0.5 * dt * 4.0;
-  CHECK(es.upwind(0, 4, 4, 0, U) == doctest::Approx(exact).epsilon(1e-13));
+  CHECK(es.upwind(0, 4, 4, 0, U) == test::near(exact).epsilon(1e-13));
 }
 
 TEST_CASE("kernels.strain_rate_invariants") {
@@ -127,15 +129,15 @@ TEST_CASE("kernels.strain_rate_invariants") {
   {
     const double g[3][3] = {{0, 4.0, 0}, {0, 0, 0}, {0, 0, 0}};
     const strain::Invariants s = strain::cartesian(g);
-    CHECK(s.kk == doctest::Approx(8.0).epsilon(1e-15));
+    CHECK(s.kk == test::near(8.0).epsilon(1e-15));
     CHECK(s.div == 0.0);
   }
   // Uniform expansion v = e x in 3-D: kappa = e I, kappa : kappa = 3 e^2, div = 3 e.
   {
     const double g[3][3] = {{2.0, 0, 0}, {0, 2.0, 0}, {0, 0, 2.0}};
     const strain::Invariants s = strain::cartesian(g);
-    CHECK(s.kk == doctest::Approx(12.0).epsilon(1e-15));
-    CHECK(s.div == doctest::Approx(6.0).epsilon(1e-15));
+    CHECK(s.kk == test::near(12.0).epsilon(1e-15));
+    CHECK(s.div == test::near(6.0).epsilon(1e-15));
   }
   // A rigid rotation u = -w y, v = w x strains nothing.
   {
@@ -154,14 +156,14 @@ TEST_CASE("kernels.strain_rate_invariants") {
     const double r = 0.5, B = 0.2;
     const double g[3][3] = {{0, 0, 0}, {0, 0, 0}, {-B / (r * r), 0, 0}};
     const strain::Invariants s = strain::axisymmetric(g, 0.0, B / (r * r));
-    CHECK(s.kk == doctest::Approx(2 * B * B / std::pow(r, 4)).epsilon(1e-14));
+    CHECK(s.kk == test::near(2 * B * B / std::pow(r, 4)).epsilon(1e-14));
   }
   // Radial expansion u_r = e r (axisymmetric): kappa_rr = kappa_tt = e, div = 2 e.
   {
     const double g[3][3] = {{1.5, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     const strain::Invariants s = strain::axisymmetric(g, 1.5, 0.0);
-    CHECK(s.kk == doctest::Approx(4.5).epsilon(1e-15));
-    CHECK(s.div == doctest::Approx(3.0).epsilon(1e-15));
+    CHECK(s.kk == test::near(4.5).epsilon(1e-15));
+    CHECK(s.div == test::near(3.0).epsilon(1e-15));
   }
 }
 
@@ -180,7 +182,7 @@ TEST_CASE("kernels.gradient_remainder_of_the_transpose_stress") {
     }
   const ConstView vel[3] = {u.cview(), v.cview(), ConstView{}};
   CHECK(std::fabs(viscous::gradient_remainder(g, eta.cview(), vel, 0, 3, 4, 0)) < 1e-12);
-  CHECK(viscous::gradient_remainder(g, eta.cview(), vel, 1, 3, 4, 0) == doctest::Approx(a * b).epsilon(1e-12));
+  CHECK(viscous::gradient_remainder(g, eta.cview(), vel, 1, 3, 4, 0) == test::near(a * b).epsilon(1e-12));
   Field flat("flat", "", g);
   for (double& x : flat.storage()) x = 0.7;
   CHECK(std::fabs(viscous::gradient_remainder(g, flat.cview(), vel, 1, 3, 4, 0)) < 1e-15);
@@ -202,8 +204,8 @@ TEST_CASE("kernels.upwind_inflow_counts_only_entering_faces") {
   q.view()(1, 0) = 1e6;
   const ConstView F[3] = {fx.cview(), fy.cview(), ConstView{}};
   const Inflow in = upwind_inflow(g, F, q.cview(), 1, 1, 0);
-  CHECK(in.rate == doctest::Approx(5.0).epsilon(1e-15));
-  CHECK(in.carried == doctest::Approx(2.0 * 10.0 + 3.0 * 100.0).epsilon(1e-15));
+  CHECK(in.rate == test::near(5.0).epsilon(1e-15));
+  CHECK(in.carried == test::near(2.0 * 10.0 + 3.0 * 100.0).epsilon(1e-15));
   CHECK(upwind_flux(2.0, 7.0, 9.0) == 14.0);
   CHECK(upwind_flux(-2.0, 7.0, 9.0) == -18.0);
 }
@@ -211,9 +213,9 @@ TEST_CASE("kernels.upwind_inflow_counts_only_entering_faces") {
 TEST_CASE("core.box_overlap_fractions") {
   const Grid g = Grid::make(Geometry::cartesian2, {4, 4, 1}, {0, 0, 0}, {1, 1, 1}, 1);
   const double lo[3] = {0.1, 0.0, 0.0}, hi[3] = {0.6, 0.5, 1.0};
-  CHECK(box_overlap(g, lo, hi, 0, 0, 0) == doctest::Approx(0.6).epsilon(1e-14));   // x: 0.15 of 0.25
-  CHECK(box_overlap(g, lo, hi, 1, 1, 0) == doctest::Approx(1.0).epsilon(1e-14));
-  CHECK(box_overlap(g, lo, hi, 2, 0, 0) == doctest::Approx(0.4).epsilon(1e-14));   // x: 0.1 of 0.25
+  CHECK(box_overlap(g, lo, hi, 0, 0, 0) == test::near(0.6).epsilon(1e-14));   // x: 0.15 of 0.25
+  CHECK(box_overlap(g, lo, hi, 1, 1, 0) == test::near(1.0).epsilon(1e-14));
+  CHECK(box_overlap(g, lo, hi, 2, 0, 0) == test::near(0.4).epsilon(1e-14));   // x: 0.1 of 0.25
   CHECK(box_overlap(g, lo, hi, 3, 0, 0) == 0.0);
   CHECK(box_overlap(g, lo, hi, 1, 2, 0) == 0.0);
 }

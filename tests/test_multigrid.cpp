@@ -3,6 +3,8 @@
 // plain cycles degrade and MG-PCG does not, the singular problem, masks, and no allocation.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -528,7 +530,7 @@ TEST_CASE("mg.preconditioner_is_symmetric") {
         xBx += mk * X(i, j) * Bx(i, j);
       }
     INFO("variant " << variant);
-    CHECK(yBx == doctest::Approx(xBy).epsilon(1e-12));
+    CHECK(yBx == test::near(xBy).epsilon(1e-12));
     CHECK(xBx > 0);  // positive
   }
 }

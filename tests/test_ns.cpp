@@ -2,6 +2,8 @@
 // exp(-2 nu t): the velocity error must fall at second order in space (dt tied to h).
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -129,7 +131,7 @@ TEST_CASE("ns.taylor_green_scene_and_cfl_blowup") {
   CHECK(std::filesystem::exists(dir / "bad" / "last_good.h5"));
   const auto [adaptive, r3] = run(low_nu, "adaptive");
   REQUIRE(adaptive.code == exit_ok);
-  CHECK(adaptive.t == doctest::Approx(40.0));
+  CHECK(adaptive.t == test::near(40.0));
   CHECK(r3.at("taylor_green_error_max") < 0.07);  // 0.056 m/s measured (amplitude 0.92 m/s at 40 s)
 }
 
@@ -227,8 +229,8 @@ TEST_CASE("ns.viscous_kernels_exact_on_polynomials") {
   const ConstView comps[3] = {u, v, ConstView{}};
   for (int j = 0; j < 8; ++j)
     for (int i = 0; i < 8; ++i) {
-      CHECK(viscous::diffusion(g, constant, q, ConstView{}, 0.0, i, j, 0) == doctest::Approx(2 * 1.5).epsilon(1e-10));
-      CHECK(viscous::transpose_part(g, varying, comps, 0, i, j, 0) == doctest::Approx(mu1 * a).epsilon(1e-10));
-      CHECK(viscous::transpose_part(g, varying, comps, 1, i, j, 0) == doctest::Approx(mu1 * b).epsilon(1e-10));
+      CHECK(viscous::diffusion(g, constant, q, ConstView{}, 0.0, i, j, 0) == test::near(2 * 1.5).epsilon(1e-10));
+      CHECK(viscous::transpose_part(g, varying, comps, 0, i, j, 0) == test::near(mu1 * a).epsilon(1e-10));
+      CHECK(viscous::transpose_part(g, varying, comps, 1, i, j, 0) == test::near(mu1 * b).epsilon(1e-10));
     }
 }

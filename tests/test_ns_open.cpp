@@ -4,6 +4,8 @@
 // brings in liquid at exactly its flow rate.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -111,7 +113,7 @@ TEST_CASE("ns.two_fluid_inlet_brings_liquid_at_its_flow_rate") {
   const double V0 = 0.01 * 0.002, added = 0.01 * 0.01 * 0.5;   // m^2
   const double change = r.results.at("liquid_volume_change_relative") * V0;
   MESSAGE("liquid added " << change << " m^2, inflow " << added << " m^2");
-  CHECK(change == doctest::Approx(added).epsilon(1e-9));
+  CHECK(change == test::near(added).epsilon(1e-9));
   CHECK(r.results.at("alpha_min") >= -1e-12);
   CHECK(r.results.at("alpha_max") <= 1 + 1e-12);
 }

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include "skip.hpp"
 
 #include <atomic>
@@ -75,8 +77,8 @@ TEST_CASE("core.parallel.reduce_is_deterministic") {
     for (int rep = 0; rep < 3; ++rep) results.push_back(parallel_reduce("test_sum", n, 0.0, plus, f));
   }
   for (double r : results) CHECK(r == results.front());  // same bits for any thread count
-  CHECK(results.front() == doctest::Approx(serial).epsilon(1e-12));
-  CHECK(results.front() == doctest::Approx(std::log(2.0)).epsilon(1e-6));
+  CHECK(results.front() == test::near(serial).epsilon(1e-12));
+  CHECK(results.front() == test::near(std::log(2.0)).epsilon(1e-6));
 
   // Box reductions: max with its cell, and a small box below the serial threshold.
   const Grid g = Grid::make(Geometry::cartesian2, {300, 200, 1}, {0, 0, 0}, {1, 1, 0}, 1);

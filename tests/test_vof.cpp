@@ -3,6 +3,8 @@
 // slotted disk and against the unlimited central scheme on a step.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -22,7 +24,7 @@ TEST_CASE("vof.thinc_flux_bounds_and_cell_average") {
   double worst = 0.0;  // the largest step outside the bounds, before clamping
   for (int n = 0; n < 20000; ++n) {
     const double a = U(rng), s = U(rng) < 0.5 ? -1.0 : 1.0, beta = 0.01 + 10 * U(rng);
-    CHECK(vof::thinc_integral(a, s, beta, 0.0, 1.0) == doctest::Approx(a).epsilon(1e-11));
+    CHECK(vof::thinc_integral(a, s, beta, 0.0, 1.0) == test::near(a).epsilon(1e-11));
     const double c = 0.5 * U(rng), up = U(rng), down = U(rng), u = U(rng) < 0.5 ? 1.0 : -1.0;
     // The donor is am for u > 0 and ap for u < 0; up/down its upwind and downwind neighbours.
     const double f = u > 0 ? vof::thinc_swept_volume(up, a, down, 0.0, u, c, beta)
@@ -49,12 +51,12 @@ TEST_CASE("vof.slope_weighting_follows_the_normal") {
     double n[3];
     vof::youngs_gradient(at, dim, h, n);
     const double w = dim == 3 ? 32.0 : 8.0;  // the sum of the weights times the 2 of the central difference
-    for (int d = 0; d < 3; ++d) CHECK(n[d] == doctest::Approx(d < dim ? w * G[d] : 0.0).epsilon(1e-13));
+    for (int d = 0; d < 3; ++d) CHECK(n[d] == test::near(d < dim ? w * G[d] : 0.0).epsilon(1e-13));
   }
   const double aligned[3] = {2.0, 0.0, 0.0}, diagonal[3] = {1.0, -1.0, 0.0}, none[3] = {0.0, 0.0, 0.0};
-  CHECK(vof::slope_weighted_beta(3.5, aligned, 0) == doctest::Approx(3.51));
-  CHECK(vof::slope_weighted_beta(3.5, aligned, 1) == doctest::Approx(0.01));
-  CHECK(vof::slope_weighted_beta(3.5, diagonal, 1) == doctest::Approx(3.5 / std::sqrt(2.0) + 0.01));
+  CHECK(vof::slope_weighted_beta(3.5, aligned, 0) == test::near(3.51));
+  CHECK(vof::slope_weighted_beta(3.5, aligned, 1) == test::near(0.01));
+  CHECK(vof::slope_weighted_beta(3.5, diagonal, 1) == test::near(3.5 / std::sqrt(2.0) + 0.01));
   CHECK(vof::slope_weighted_beta(3.5, none, 0) == 3.5);
 }
 
