@@ -69,6 +69,9 @@ Schema common_schema(const std::vector<std::string>& models) {
     s.real_array(p + ".velocity", "[0.0, 0.0, 0.0]", "m/s",
                  "wall velocity (no_slip), inflow velocity (inflow: its mean over the face) or dirichlet velocity")
         .length(2, 3);
+    s.real(p + ".omega", 0.0, "rad/s",
+           "no_slip on an axisymmetric grid with swirl: the wall spins about the axis, its swirl velocity velocity[2] + omega r "
+           "(a turning bottom or lid: omega r across it; a turning cylinder: omega R)");
     s.choice(p + ".profile", "uniform", {"uniform", "parabolic"},
              "inflow: the velocity's shape across the face, uniform or the developed laminar profile (planar 6 s (1 - s), "
              "Hagen-Poiseuille or annular on axisymmetric z faces), with `velocity` its mean");
@@ -196,6 +199,9 @@ BoundarySet read_boundaries(Scene& scene, const Grid& grid) {
     const auto v = scene.get_real_array(p + ".velocity");
     for (std::size_t c = 0; c < v.size() && c < 3; ++c) b.velocity[c] = v[c];
     b.profile = scene.get_string(p + ".profile") == "parabolic" ? InflowProfile::parabolic : InflowProfile::uniform;
+    b.omega = scene.get_real(p + ".omega");
+    if (b.omega != 0.0 && !(grid.axisymmetric() && b.type == BcType::no_slip && d < grid.dim))
+      scene.error(p + ".omega", "a spinning wall is a no_slip face of an axisymmetric grid");
     if (b.profile != InflowProfile::uniform && b.type != BcType::inflow)
       scene.error(p + ".profile", "a profile applies to an inflow face only");
     if (d >= grid.dim) {

@@ -121,6 +121,8 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     m.step = step;
     m.scene_toml = scene_text;
     m.ints["next_output"] = next_out;
+    if (kind == "checkpoint")
+      for (const auto& [k, v] : model.checkpoint_reals()) m.reals["model." + k] = v;
     return m;
   };
   auto write_checkpoint = [&](const std::string& file, const std::string& finished = "") {
@@ -151,6 +153,10 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     t = s.meta.time;
     step = s.meta.step;
     model.restarted(step);
+    std::map<std::string, double> reals;
+    for (const auto& [k, v] : s.meta.reals)
+      if (k.rfind("model.", 0) == 0) reals[k.substr(6)] = v;
+    model.restore_reals(reals);
     next_out = int(s.meta.ints.count("next_output") ? s.meta.ints.at("next_output") : 0);
     for (int k = 0; k < next_out; ++k) {
       const fs::path f = out / snapshot_name(k);

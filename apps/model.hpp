@@ -39,6 +39,11 @@ class Model {
   // Called instead of initialise() when a run resumes from a checkpoint written after `step`
   // steps (the state fields are loaded): for counters the state itself does not carry.
   virtual void restarted(long long /*step*/) {}
+  // Numbers beyond the state fields that a checkpoint must hold for a resumed run to go on as
+  // the uninterrupted one would (an energy budget's accumulated work); given back after
+  // restarted().
+  virtual std::map<std::string, double> checkpoint_reals() const { return {}; }
+  virtual void restore_reals(const std::map<std::string, double>& /*reals*/) {}
   virtual DtLimit stable_dt(double t) = 0;
   // Advances the state from t to t + dt into candidate buffers.
   virtual void step(double t, double dt) = 0;

@@ -147,6 +147,9 @@ class NsModel final : public Model {
       const auto& v = b.velocity;
       if (v[std::size_t(face_dir(f))] != 0.0 && t == BcType::no_slip)
         scene.error(key + ".velocity", "a wall may move only tangentially (its normal component must be 0)");
+      if (b.omega != 0.0 && !o.swirl) scene.error(key + ".omega", "a spinning wall turns the swirl: it needs ns.swirl = true");
+      // A wall sliding in the plane (a lid) does work the budget below does not count.
+      if (t == BcType::no_slip && (v[0] != 0.0 || v[1] != 0.0 || (grid_.dim == 3 && v[2] != 0.0))) sliding_wall_ = true;
       if (t == BcType::inflow) {
         inflow = true;
         const double vn = v[std::size_t(face_dir(f))];
@@ -159,6 +162,8 @@ class NsModel final : public Model {
       // The velocity scale: the fastest wall, or an inflow's peak (twice its mean when parabolic).
       const double peak = t == BcType::inflow && b.profile == InflowProfile::parabolic ? 2.0 : 1.0;
       wall_speed_ = std::max(wall_speed_, peak * std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+      // A spinning wall's fastest point: its rim.
+      wall_speed_ = std::max(wall_speed_, std::fabs(wall_swirl(b, grid_.hi[0])));
     }
     if (inflow && !outflow)
       scene.error("boundary", "an inflow needs an outflow face: the incompressible flow has nowhere else to go");
@@ -191,7 +196,7 @@ class NsModel final : public Model {
     g_mag_ = std::sqrt(o.gravity[0] * o.gravity[0] + o.gravity[1] * o.gravity[1] + o.gravity[2] * o.gravity[2]);
     scene.throw_if_errors();
     read_solids(scene, o);
-    closed_ = o.two_fluid && !inflow && !outflow && wall_speed_ == 0.0 && g_mag_ > 0;
+    closed_ = o.two_fluid && !inflow && !outflow && !sliding_wall_ && g_mag_ > 0;
     U_ref_ = std::max({tg_ ? U0_ : 0.0, wall_speed_, std::sqrt(g_mag_ * L_)});
     if (!(U_ref_ > 0)) U_ref_ = 1.0;
     if (scene.get_string("ns.solver_floor") == "auto") {
@@ -220,7 +225,6 @@ class NsModel final : public Model {
     const int dim = grid_.dim, per = 2 * dim;
     if (b.size() % std::size_t(per) != 0) scene.error("ns.solid_boxes", "needs " + std::to_string(per) + " numbers per box (its lower then upper corner)");
     if (omega_ != 0.0 && !o.swirl) scene.error("ns.solid_omega", "a spinning solid needs grid.geometry = \"axisymmetric\" and ns.swirl = true");
-    if (o.two_fluid) scene.error("ns.solid_boxes", "solids are for one fluid so far (the mill's two fluids come with its issue)");
     scene.throw_if_errors();
     solid_.assign(grid_.cells(), 0);
     std::size_t count = 0;
@@ -284,9 +288,13 @@ class NsModel final : public Model {
     });
     if (opt_.two_fluid) {
       // Exact cell fractions of the box (the overlap of each cell with it).
+      // Solid cells hold none.
       const View a = store_["alpha"].view();
       const LiquidBox b = liquid_box();
-      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) { a(i, j, k) = box_overlap(g, b.lo, b.hi, i, j, k); });
+      const unsigned char* sc = solid_.empty() ? nullptr : solid_.data();
+      parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) {
+        a(i, j, k) = sc && sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : box_overlap(g, b.lo, b.hi, i, j, k);
+      });
       liquid0_ = liquid_volume();
       if (g.dim == 2 && !g.axisymmetric()) {
         front_a_ = liquid_hi_[0] - liquid_lo_[0];
@@ -340,6 +348,9 @@ class NsModel final : public Model {
   }
   void step(double t, double dt) override {
     candidate_energy_.reset();
+    // The work the spinning walls and solids do over the step, at the power of its start.
+    power_n_ = closed_ && opt_.swirl ? torques().power_total() : 0.0;
+    dt_ = dt;
     last_ = ns_->step(dt);
     t_next_ = t + dt;
     pressure_iterations_ += last_.iterations;
@@ -350,6 +361,7 @@ class NsModel final : public Model {
     return ns_->monitored();
   }
   void commit() override {
+    work_ += dt_ * power_n_;
     ns_->commit();
     ++steps_;
     if (opt_.swirl) torque_.push_back({t_next_, torques()});
@@ -359,11 +371,13 @@ class NsModel final : public Model {
   }
   double reference_scale(const std::string& f) const override { return f == "alpha" ? 1.0 : U_ref_; }
 
-  // Two fluids in a closed box under gravity alone can only lose energy (viscosity dissipates it):
-  // a candidate whose kinetic plus potential energy exceeds the initial by more than 2 % of the
-  // initial potential energy (what the VOF's smearing of the interface can add is far less:
-  // docs/ns.md) is a step past the scheme's stability limit. Without this check the 80 x 30 dam
-  // break at time.cfl = 0.4 ran to its end with 4 times the energy it started with.
+  // Two fluids in a closed box under gravity gain energy only from the work W its spinning walls
+  // and solids do (their torques times their spin; none in a box at rest), and viscosity
+  // dissipates: a candidate whose kinetic plus potential energy exceeds the initial plus W by
+  // more than 2 % of the initial potential energy and of W (what the VOF's smearing of the
+  // interface and W's one-sided sum over the step can add is far less: docs/ns.md) is a step past
+  // the scheme's stability limit. Without this check the 80 x 30 dam break at time.cfl = 0.4 ran
+  // to its end with 4 times the energy it started with.
   std::string candidate_problem() const override {
     if (!closed_ || !have_energy0_) return {};
     const auto mon = ns_->monitored();
@@ -371,16 +385,29 @@ class NsModel final : public Model {
     for (int c = 0; c < ns_->components(); ++c) vel.push_back(mon[std::size_t(c)].second);
     const Energy e = energy(vel, mon.back().second);
     candidate_energy_ = e;  // the state commit() makes current: record_surface reuses it
-    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(potential0_);
-    if (!(total - energy0_ <= allowed)) {
-      char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "the energy of the closed, unforced flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air): "
-                    "more than the allowed 2 %% of the initial potential energy; viscosity only dissipates, so the step is past "
-                    "the scheme's limit (lower time.cfl)", total, energy0_, e.ke_liquid, e.ke_air);
+    const double work = work_ + dt_ * power_n_;
+    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * (std::fabs(potential0_) + std::fabs(work));
+    if (!(total - energy0_ - work <= allowed)) {
+      char buf[400];
+      if (work != 0.0)
+        std::snprintf(buf, sizeof buf,
+                      "the energy of the closed flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air) while its "
+                      "spinning walls and solids did %.4g of work: more than the allowed 2 %% of the initial potential energy and of "
+                      "that work; viscosity only dissipates, so the step is past the scheme's limit (lower time.cfl)",
+                      total, energy0_, e.ke_liquid, e.ke_air, work);
+      else
+        std::snprintf(buf, sizeof buf,
+                      "the energy of the closed, unforced flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air): "
+                      "more than the allowed 2 %% of the initial potential energy; viscosity only dissipates, so the step is past "
+                      "the scheme's limit (lower time.cfl)", total, energy0_, e.ke_liquid, e.ke_air);
       return buf;
     }
     return {};
+  }
+  std::map<std::string, double> checkpoint_reals() const override { return {{"wall_work", work_}}; }
+  void restore_reals(const std::map<std::string, double>& r) override {
+    const auto it = r.find("wall_work");
+    work_ = it == r.end() ? 0.0 : it->second;
   }
 
   bool finished(std::string& why) const override {
@@ -404,11 +431,14 @@ class NsModel final : public Model {
     taylor_green_results(t, r);
     cavity_results(r);
     couette_results(r);
+    spin_up_results(r);
     if (opt_.swirl) {
       const Torques q = torques();
       r.push_back({"torque_solids", q.on[6], "N m"});
       r.push_back({"torque_solids_z_faces", q.on[7], "N m"});
       r.push_back({"power_solids", -omega_ * q.on[6], "W"});  // what drives them against the fluid
+      r.push_back({"power_walls_and_solids", q.power_total(), "W"});  // what all of them do on the fluid now
+      if (closed_) r.push_back({"wall_work", work_, "J"});  // the energy budget's work so far
       for (int f = 0; f < 4; ++f)
         if (bc_.face[std::size_t(f)].type == BcType::no_slip) r.push_back({std::string("torque_") + face_name(f), q.on[f], "N m"});
     }
@@ -470,6 +500,18 @@ class NsModel final : public Model {
         o << "\n";
       }
       write_text_atomic(dir + "/free_surface.csv", o.str());
+      if (const double om = container_omega(); om != 0.0) {
+        // The free surface against the paraboloid: the column heights (liquid volume over each
+        // annulus), the exact annulus means, and where alpha = 1/2, all above the bottom [m].
+        const std::vector<double> exact = paraboloid_heights(om);
+        std::ostringstream p;
+        p.precision(10);
+        p << "r,h_column,h_paraboloid,h_half\n";
+        for (int i = 0; i < grid_.n[0]; ++i)
+          if (!solid_column(i))
+            p << grid_.centre(0, i) << "," << column_height(i) << "," << exact[std::size_t(i)] << "," << surface_height(i) - grid_.lo[1] << "\n";
+        write_text_atomic(dir + "/paraboloid.csv", p.str());
+      }
       if (!heights_.empty()) {
         std::ostringstream h;
         h.precision(10);
@@ -566,8 +608,10 @@ class NsModel final : public Model {
     const LiquidBox b = liquid_box();
     const double rl = opt_.rho, ra = opt_.rho_air;
     const std::array<double, 3> gr = opt_.gravity;
+    const unsigned char* sc = solid_.empty() ? nullptr : solid_.data();
     const double pe = parallel_reduce(
         "ns_initial_energy", cell_box(g.n), 0.0, [](double x, double y) { return x + y; }, [=](int i, int j, int k) {
+          if (sc && sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i]) return 0.0;  // as energy() counts: fluid only
           return mixture::property(box_overlap(g, b.lo, b.hi, i, j, k), rl, ra) * geopotential(g, gr, i, j, k) * g.cell_volume(i, j, k);
         });
     energy0_ = potential0_ = pe;
@@ -756,11 +800,15 @@ class NsModel final : public Model {
 
   // The axial torque [N m] the fluid exerts on each no-slip face (x_lo, x_hi, y_lo, y_hi: on[0..3])
   // and on the solids (on[6]), from the swirl's wall shear stress as the implicit solve has it: the
-  // half-cell coupling tau = 2 mu (u_theta - u_wall) / h on every face between the fluid and a wall
+  // half-cell coupling 2 mu_f (u_theta - u_wall) / h (mu_f the face's viscosity: the liquid's or
+  // the air's where two fluids wet the wall), with mu_f u_wall / r on r faces, on every face
+  // between the fluid and a wall
   // or solid, times the face's area (a full annulus) and its radius. An axisymmetric pressure has
   // no theta gradient, so it exerts no torque.
   struct Torques {
     std::array<double, 8> on{};  // [7]: the solids' part through their z-normal faces (a disk's faces, not its rim)
+    std::array<double, 7> power{};  // [W] what each wall (and [6] the solids) does on the fluid: -F . u_wall
+    double power_total() const { return power[0] + power[1] + power[2] + power[3] + power[6]; }
   };
   Torques torques() const {
     Torques out;
@@ -770,7 +818,7 @@ class NsModel final : public Model {
     auto solid = [&](int i, int j) {
       return masks && i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[std::size_t(j) * g.n[0] + i];
     };
-    const double mu = opt_.mu;
+    const ConstView mu_f[2] = {ns_->face_viscosity(0), ns_->face_viscosity(1)};
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         if (solid(i, j)) continue;
@@ -788,15 +836,20 @@ class NsModel final : public Model {
               const int f = 2 * d + side;
               if (bc_.face[std::size_t(f)].type != BcType::no_slip) continue;
               slot = f;
-              wall = bc_.face[std::size_t(f)].velocity[2];
+              wall = wall_swirl(bc_.face[std::size_t(f)], rf);
             } else if (solid(ni, nj)) {
               slot = 6;
               wall = omega_ * rf;
             } else {
               continue;
             }
-            const double t = 2.0 * mu * (wc - wall) / g.h[d] * A * rf;
+            // tau_r_theta = mu r d(u_theta / r)/dr on an r face: the -u_theta / r part is the wall's
+            // (solid-body rotation pulls on nothing); tau_z_theta = mu du_theta/dz on a z face.
+            double tau = 2.0 * (wc - wall) / g.h[d];
+            if (d == 0) tau += (side ? 1.0 : -1.0) * wall / rf;
+            const double t = mu_f[d](fi, fj, 0) * tau * A * rf;
             out.on[std::size_t(slot)] += t;
+            out.power[std::size_t(slot)] -= t / rf * wall;  // the force t / r_f on a wall moving at u_wall
             if (slot == 6 && d == 1) out.on[7] += t;
           }
       }
@@ -804,11 +857,11 @@ class NsModel final : public Model {
   }
 
   // Circular Couette flow: swirl between two no-slip cylinders (walls at x_lo, x_hi turning at
-  // their velocity[2]), periodic in z: u_theta = A r + B / r.
+  // their wall_swirl: velocity[2] + omega r), periodic in z: u_theta = A r + B / r.
   void couette_results(std::vector<Result>& r) const {
     if (!opt_.swirl || bc_.face[x_lo].type != BcType::no_slip || bc_.face[x_hi].type != BcType::no_slip || !bc_.periodic(1)) return;
     const double r1 = grid_.lo[0], r2 = grid_.hi[0];
-    const double v1 = bc_.face[x_lo].velocity[2], v2 = bc_.face[x_hi].velocity[2];
+    const double v1 = wall_swirl(bc_.face[x_lo], r1), v2 = wall_swirl(bc_.face[x_hi], r2);
     const double A = (v2 * r2 - v1 * r1) / (r2 * r2 - r1 * r1), B = (v1 - A * r1) * r1;
     const Grid g = grid_;
     const ConstView w = store_["w"].view();
@@ -818,6 +871,92 @@ class NsModel final : public Model {
                                        return std::fabs(w(i, j, k) - (A * rc + B / rc));
                                      });
     r.push_back({"couette_error_max", e, "m/s"});
+  }
+
+  // A closed container turning as a whole: the axis at x_lo, no-slip walls x_hi, y_lo, y_hi all
+  // spinning at the same omega (and otherwise at rest), two fluids under gravity along -z. Its
+  // steady state is solid-body rotation u_theta = omega r of both fluids and the paraboloid
+  // z0 + omega^2 r^2 / (2 g) for the free surface. Returns that omega, 0 for any other scene.
+  double container_omega() const {
+    if (!opt_.swirl || !opt_.two_fluid || bc_.face[x_lo].type != BcType::axis) return 0.0;
+    if (opt_.gravity[0] != 0.0 || !(opt_.gravity[1] < 0.0)) return 0.0;
+    const double om = bc_.face[x_hi].omega;
+    for (int f : {x_hi, y_lo, y_hi}) {
+      const FaceBc& b = bc_.face[std::size_t(f)];
+      if (b.type != BcType::no_slip || b.omega != om || b.velocity != std::array<double, 3>{0, 0, 0}) return 0.0;
+    }
+    // Solids turning with it that fill whole columns (a shaft): the surface lies over the rest.
+    if (!solid_.empty()) {
+      if (omega_ != om) return 0.0;
+      for (int i = 0; i < grid_.n[0]; ++i)
+        for (int j = 1; j < grid_.n[1]; ++j)
+          if (solid_column(i) != bool(solid_[std::size_t(j) * grid_.n[0] + i])) return 0.0;
+    }
+    return om;
+  }
+  bool solid_column(int i) const { return !solid_.empty() && solid_[std::size_t(i)]; }
+  // The liquid's height over column i: the volume of liquid above the column's annulus over its
+  // area (sum of alpha h_z), the height the VOF holds without reading an iso-line.
+  double column_height(int i) const {
+    const ConstView a = store_["alpha"].view();
+    double h = 0.0;
+    for (int j = 0; j < grid_.n[1]; ++j) h += std::clamp(a(i, j, 0), 0.0, 1.0) * grid_.h[1];
+    return h;
+  }
+  // The paraboloid's column heights (the annulus-weighted mean of z0 + omega^2 r^2 / (2 g) over
+  // each column, above the bottom) for the liquid now in the container: z0 from its mean height.
+  std::vector<double> paraboloid_heights(double om) const {
+    const Grid& g = grid_;
+    const double k = om * om / (2.0 * -opt_.gravity[1]);
+    double vol = 0.0, area = 0.0, kr2 = 0.0;
+    for (int i = 0; i < g.n[0]; ++i) {
+      if (solid_column(i)) continue;
+      const double rl = g.face(0, i), rh = g.face(0, i + 1), a = rh * rh - rl * rl;
+      vol += a * column_height(i);
+      area += a;
+      kr2 += a * 0.5 * k * (rl * rl + rh * rh);  // the annulus' mean of k r^2, area-weighted
+    }
+    const double z0 = (vol - kr2) / area;  // the fluid's mean height less the mean of k r^2
+    std::vector<double> h(std::size_t(g.n[0]));
+    for (int i = 0; i < g.n[0]; ++i) {
+      const double rl = g.face(0, i), rh = g.face(0, i + 1);
+      h[std::size_t(i)] = z0 + 0.5 * k * (rl * rl + rh * rh);
+    }
+    return h;
+  }
+  void spin_up_results(std::vector<Result>& r) const {
+    const double om = container_omega();
+    if (om == 0.0) return;
+    const Grid g = grid_;
+    const std::vector<double> exact = paraboloid_heights(om);
+    const double rise = om * om * g.hi[0] * g.hi[0] / (2.0 * -opt_.gravity[1]);
+    double emax = 0.0, e1 = 0.0, area = 0.0;
+    for (int i = 0; i < g.n[0]; ++i) {
+      if (solid_column(i)) continue;
+      const double a = g.face(0, i + 1) * g.face(0, i + 1) - g.face(0, i) * g.face(0, i);
+      const double e = std::fabs(column_height(i) - exact[std::size_t(i)]);
+      emax = std::max(emax, e);
+      e1 += a * e;
+      area += a;
+    }
+    r.push_back({"paraboloid_rise", rise, "m"});  // omega^2 R^2 / (2 g): the rim above the axis
+    r.push_back({"paraboloid_error_max", emax, "m"});
+    r.push_back({"paraboloid_error_l1", e1 / area, "m"});  // area-weighted mean over the disk
+    bool touches = false;
+    for (int i = 0; i < g.n[0]; ++i)
+      touches = touches || (!solid_column(i) && (exact[std::size_t(i)] < 0.0 || exact[std::size_t(i)] + g.lo[1] > g.hi[1]));
+    r.push_back({"paraboloid_touches_wall", touches ? 1.0 : 0.0, "1"});
+    // Solid-body rotation, each fluid apart (cells at least half liquid, and the rest), of omega R.
+    const ConstView w = store_["w"].view(), al = store_["alpha"].view();
+    auto swirl_error = [&](bool liquid) {
+      return parallel_reduce("solid_body_error", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                             [=](int i, int j, int k) {
+                               if ((al(i, j, k) >= 0.5) != liquid) return 0.0;
+                               return std::fabs(w(i, j, k) - om * g.centre(0, i));
+                             }) / std::fabs(om * g.hi[0]);
+    };
+    r.push_back({"solid_body_error_liquid", swirl_error(true), "1"});
+    r.push_back({"solid_body_error_air", swirl_error(false), "1"});
   }
 
   Grid grid_;
@@ -838,7 +977,11 @@ class NsModel final : public Model {
   double surface_interval_ = 0, next_surface_ = 0, energy0_ = 0, potential0_ = 0;
   bool have_energy0_ = false;
   mutable std::optional<Energy> candidate_energy_;  // of the step's candidate, once the check summed it
-  bool closed_ = false;  // no inflow, outflow, moving wall or spinning solid: the energy can only fall
+  bool closed_ = false;  // no inflow, outflow or wall sliding in the plane: the energy's budget is known
+  bool sliding_wall_ = false;
+  double work_ = 0.0;     // [J] the work spinning walls and solids did on the fluid so far
+  double power_n_ = 0.0;  // [W] their power at the start of the step being taken
+  double dt_ = 0.0;
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
   double omega_ = 0.0;                 // their spin [rad/s]
   std::vector<std::pair<double, Torques>> torque_;  // the torque time series (swirl grids)

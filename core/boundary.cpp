@@ -40,6 +40,7 @@ struct Rule {
   GhostRule rule;
   double value;  // Dirichlet value (odd) or outward gradient (even)
   InflowProfile shape = InflowProfile::uniform;  // of an inflow velocity's value across the face
+  double spin = 0.0;  // a spinning wall's omega [rad/s]: value + spin r at each point of the face
 };
 
 Rule rule_for(const FaceBc& b, int dir, FieldRole role) {
@@ -59,6 +60,7 @@ Rule rule_for(const FaceBc& b, int dir, FieldRole role) {
     case BcType::neumann: return {GhostRule::even, b.value};
     case BcType::no_slip:
       if (!vel) return {GhostRule::even, 0.0};
+      if (role == FieldRole::swirl) return {GhostRule::odd, vd, InflowProfile::uniform, b.omega};
       return {GhostRule::odd, normal ? 0.0 : vd};
     case BcType::free_slip:
       if (!vel) return {GhostRule::even, 0.0};
@@ -90,6 +92,8 @@ void fill_face(View f, const Grid& grid, int face, Rule r, Box span) {
       const double x = g.centre(0, i), y = g.centre(1, j), z = g.dim == 3 ? g.centre(2, k) : 0.0;
       rr.value = r.value * inflow_shape(g, face, r.shape, x, y, z);
     }
+    // The wall point's radius: the face's own on an r face, the column's on a z face.
+    if (r.spin != 0.0) rr.value += r.spin * (d == 0 ? (high ? g.hi[0] : g.lo[0]) : g.centre(0, i));
     for (int m = 1; m <= G; ++m) {
       std::array<int, 3> ghost = c, src = c;
       ghost[d] = high ? n - 1 + m : -m;

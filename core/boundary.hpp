@@ -13,7 +13,7 @@
 //   periodic   copy from opposite     copy                    copy
 //   dirichlet  value                  velocity[d]             velocity[d]
 //   neumann    gradient = value       gradient = value        gradient = value
-//   no_slip    zero gradient          0                       wall velocity[d]
+//   no_slip    zero gradient          0                       wall velocity[d] (swirl: velocity[2] + omega r)
 //   free_slip  zero gradient          0                       zero gradient
 //   axis       zero gradient          0                       0 (swirl) / zero gradient (axial)
 //   inflow     value (in every ghost)  velocity[d] (profile)   velocity[d] (profile)
@@ -54,7 +54,13 @@ struct FaceBc {
   double value = 0.0;                      // scalar Dirichlet/inflow value or Neumann gradient
   std::array<double, 3> velocity{0, 0, 0}; // wall or inflow velocity [m/s] (inflow: the face mean)
   InflowProfile profile = InflowProfile::uniform;
+  // A no-slip wall of an axisymmetric grid spinning about the axis [rad/s]: its swirl velocity is
+  // velocity[2] + omega r at each point of the face (a turning bottom or lid: omega r across it).
+  double omega = 0.0;
 };
+
+// The swirl velocity [m/s] of face b's wall at radius r [m].
+inline double wall_swirl(const FaceBc& b, double r) { return b.velocity[2] + b.omega * r; }
 
 struct BoundarySet {
   std::array<FaceBc, 6> face{};

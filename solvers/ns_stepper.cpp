@@ -170,6 +170,15 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double 
   });
   // Periodic ghosts of the mask, so faces across a periodic boundary see the solid.
   fill_ghosts(m, g, bc_, FieldRole::scalar);
+  if (variable_) {
+    // Solid cells hold no liquid: the VOF leaves them empty and reads the fluid beside them.
+    const View a = s_[cell_field("alpha")].view();
+    parallel_for("ns_solid_alpha", cell_box(g.n), [=](int i, int j, int k) {
+      if (m(i, j, k) < 0.5) a(i, j, k) = 0.0;
+    });
+    vof_->set_solid(m);
+    properties(cell_field("alpha"), cell_field("alpha"));
+  }
   set_projection_faces();
   last_setup_dt_ = -1.0;
   impose_solid(vel_);
@@ -274,11 +283,22 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   });
   fill_ghosts(rho, g, bc_, FieldRole::scalar);
   fill_ghosts(mu, g, bc_, FieldRole::scalar);
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
   for (int d = 0; d < g.dim; ++d) {
     const View be = s_[face_field("beta_", d)].view(), mf = s_[face_field("mu_", d)].view();
     parallel_for("ns_face_properties", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k};
       lo[d] -= 1;
+      // A face between a fluid cell and a solid one is the solid's wall: its stress is the fluid
+      // cell's (a solid cell holds no fluid; its mixture would be the air's).
+      const bool solid_lo = masks && m(lo[0], lo[1], lo[2]) < 0.5, solid_hi = masks && m(i, j, k) < 0.5;
+      if (solid_lo != solid_hi) {
+        const int fi = solid_lo ? i : lo[0], fj = solid_lo ? j : lo[1], fk = solid_lo ? k : lo[2];
+        be(i, j, k) = 1.0 / rho(fi, fj, fk);
+        mf(i, j, k) = mu(fi, fj, fk);
+        return;
+      }
       be(i, j, k) = mixture::face_beta(rho(lo[0], lo[1], lo[2]), rho(i, j, k));
       mf(i, j, k) = mixture::face_viscosity(mu(lo[0], lo[1], lo[2]), mu(i, j, k));
     });
@@ -732,6 +752,9 @@ void NsStepper::pressure_acceleration_from_pressure() {
 
 void NsStepper::restored(long steps) {
   if (vof_) vof_->set_step_count(steps);
+  // The loaded fraction's rho and mu on faces, as a caller reading wall stresses before the next
+  // step expects them (the step itself recomputes them after its VOF).
+  if (variable_) properties(cell_field("alpha"), cell_field("alpha"));
   const Grid g = s_.grid();
   for (int d = 0; d < g.dim; ++d) {
     if (!bc_.periodic(d)) continue;  // a wall's face n holds its prescribed 0, as written

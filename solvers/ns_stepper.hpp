@@ -122,6 +122,9 @@ class NsStepper {
   // Solid cells: fluid(i, j, k) = 0 marks a solid; omega [rad/s] spins the solid about the axis
   // (axisymmetric swirl only). Call before project_initial().
   void set_solid(const std::vector<unsigned char>& solid_cells, double omega);
+  // The viscosity [Pa s] on the faces normal to d, as the last step's viscous solve had it (the
+  // fluids' mixture with two; the wall's face takes its cell's): for wall stresses and torques.
+  ConstView face_viscosity(int d) const { return s_[face_field("mu_", d)].cview(); }
   // An extra acceleration [m/s^2] per velocity component (cell fields the caller owns and fills
   // before each step: a drag against another phase taken explicitly, a configuration stress),
   // added to the explicit part E. An empty list removes it.

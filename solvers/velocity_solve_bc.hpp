@@ -4,7 +4,7 @@
 // phases):
 //   periodic      periodic
 //   no_slip       Dirichlet: the wall's velocity (0 for the normal component; the swirl's is
-//                 velocity[2])
+//                 velocity[2] + omega r, a spinning wall's)
 //   free_slip     Dirichlet 0 for the normal component, Neumann for the tangential ones
 //   inflow        Dirichlet: the inflow velocity with its profile
 //   outflow, axis Neumann (zero gradient; an axis face has zero area)

@@ -68,8 +68,20 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
   }
   const double rl = carried ? carried->rho_liquid : 0.0, ra = carried ? carried->rho_air : 0.0;
   const double beta = opt_.beta;
+  const ConstView fl = fluid_;
+  const bool masks = fl.p != nullptr;
   parallel_for("vof_sweep", cell_box(g.n), [=](int i, int j, int k) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
+    if (masks && fl(i, j, k) < 0.5) {  // a solid cell: no liquid, nothing through its faces
+      o(i, j, k) = a(i, j, k);
+      for (int c = 0; c < nq; ++c) qo[c](i, j, k) = q[c](i, j, k);
+      return;
+    }
+    // alpha at (x, y, z) as the reconstructions read it beside a solid: a solid cell reads as the
+    // fluid cell (cx, cy, cz) it borders.
+    auto a_or = [&](int x, int y, int z, int cx, int cy, int cz) {
+      return masks && fl(x, y, z) < 0.5 ? a(cx, cy, cz) : a(x, y, z);
+    };
     // Liquid volume through the face between cell (fi, fj, fk) - e_d and (fi, fj, fk), along +d.
     auto face_volume = [&](int fi, int fj, int fk) {
       const double U = u(fi, fj, fk);
@@ -78,12 +90,13 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
       const bool from_m = U > 0.0;
       const double Vd = from_m ? g.cell_volume(mi, mj, mk) : g.cell_volume(fi, fj, fk);
       const double c = std::fabs(U) * dt * g.face_area(d, fi, fj, fk) / Vd;
-      const double amm = a(mi - di, mj - dj, mk - dk), am = a(mi, mj, mk), ap = a(fi, fj, fk), app = a(fi + di, fj + dj, fk + dk);
+      const double am = a(mi, mj, mk), ap = a(fi, fj, fk);
+      const double amm = a_or(mi - di, mj - dj, mk - dk, mi, mj, mk), app = a_or(fi + di, fj + dj, fk + dk, fi, fj, fk);
       double bd = beta;
       if (from_m ? vof::thinc_active(amm, am, ap) : vof::thinc_active(app, ap, am)) {
         const int ci = from_m ? mi : fi, cj = from_m ? mj : fj, ck = from_m ? mk : fk;
         double n[3];
-        vof::youngs_gradient([&](int oi, int oj, int ok) { return a(ci + oi, cj + oj, ck + ok); }, g.dim, g.h.data(), n);
+        vof::youngs_gradient([&](int oi, int oj, int ok) { return a_or(ci + oi, cj + oj, ck + ok, ci, cj, ck); }, g.dim, g.h.data(), n);
         bd = vof::slope_weighted_beta(beta, n, d);
       }
       const double F = vof::thinc_face_flux(amm, am, ap, app, U, c, bd);

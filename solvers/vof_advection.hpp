@@ -61,6 +61,11 @@ class VofAdvection {
   double stable_dt(ConstView ux, ConstView uy, ConstView uz, double fraction) const;
   // The sweep order alternates with the step count; a resumed run sets it to continue exactly.
   void set_step_count(long steps) { steps_ = steps; }
+  // Solid cells (fluid(i, j, k) < 1/2; the view's owner keeps it alive): they hold no liquid and
+  // keep their alpha (0); through their faces nothing flows (the face velocities are 0 there),
+  // and the reconstructions beside them read the fluid cell's own alpha in their place, the
+  // zero-gradient wall a domain boundary's ghosts give. Empty: no solids.
+  void set_solid(ConstView fluid) { fluid_ = fluid; }
 
  private:
   struct Buffers;  // the names one sweep reads and writes
@@ -72,6 +77,7 @@ class VofAdvection {
   BoundarySet bc_;
   VofOptions opt_;
   long steps_ = 0;
+  ConstView fluid_{};
   std::vector<std::string> carried_work_;  // "<component>__sweep", named once
 };
 

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include "core/boundary.hpp"
 
 using namespace slurry;
@@ -65,7 +67,7 @@ TEST_CASE("core.boundary.neumann_exact_for_linear") {
     for (int k = -gz; k < g.n[2] + gz; ++k)
       for (int j = -2; j < g.n[1] + 2; ++j)
         for (int i = -2; i < g.n[0] + 2; ++i)
-          CHECK(v(i, j, k) == doctest::Approx(linear(g, i, j, k)).epsilon(1e-12));
+          CHECK(v(i, j, k) == doctest::Approx(linear(g, i, j, k)).epsilon(1e-12));  // absolute: the field is O(1), zero inside
   }
 }
 
@@ -93,8 +95,8 @@ TEST_CASE("core.boundary.dirichlet_exact_for_linear") {
         std::array<int, 3> lo{1, 1, g.dim == 3 ? 1 : 0}, hi = lo;
         lo[d] = -m;
         hi[d] = g.n[d] - 1 + m;
-        CHECK(w(lo[0], lo[1], lo[2]) == doctest::Approx(1.0 + 2.0 * g.centre(d, -m)));
-        CHECK(w(hi[0], hi[1], hi[2]) == doctest::Approx(1.0 + 2.0 * g.centre(d, g.n[d] - 1 + m)));
+        CHECK(w(lo[0], lo[1], lo[2]) == test::near(1.0 + 2.0 * g.centre(d, -m)));
+        CHECK(w(hi[0], hi[1], hi[2]) == test::near(1.0 + 2.0 * g.centre(d, g.n[d] - 1 + m)));
       }
     }
   }
@@ -120,17 +122,17 @@ TEST_CASE("core.boundary.walls_by_role") {
   fill_ghosts(w, g, bc, FieldRole::velocity_y);
   fill_ghosts(q, g, bc, FieldRole::scalar);
   // no-slip bottom: both components vanish on the face (odd reflection)
-  CHECK(u(2, -1) == doctest::Approx(-u(2, 0)));
-  CHECK(w(2, -1) == doctest::Approx(-w(2, 0)));
-  CHECK(u(2, -2) == doctest::Approx(-u(2, 1)));
+  CHECK(u(2, -1) == test::near(-u(2, 0)));
+  CHECK(w(2, -1) == test::near(-w(2, 0)));
+  CHECK(u(2, -2) == test::near(-u(2, 1)));
   // lid: the tangential component takes the wall velocity, the normal one vanishes
-  CHECK(0.5 * (u(2, 5) + u(2, 4)) == doctest::Approx(1.5));
+  CHECK(0.5 * (u(2, 5) + u(2, 4)) == test::near(1.5));
   CHECK(0.5 * (w(2, 5) + w(2, 4)) == doctest::Approx(0.0));
   // free slip on x: normal u odd, tangential v even
-  CHECK(u(-1, 2) == doctest::Approx(-u(0, 2)));
-  CHECK(w(-1, 2) == doctest::Approx(w(0, 2)));
-  CHECK(u(6, 2) == doctest::Approx(-u(5, 2)));
-  CHECK(w(7, 2) == doctest::Approx(w(4, 2)));
+  CHECK(u(-1, 2) == test::near(-u(0, 2)));
+  CHECK(w(-1, 2) == test::near(w(0, 2)));
+  CHECK(u(6, 2) == test::near(-u(5, 2)));
+  CHECK(w(7, 2) == test::near(w(4, 2)));
   // scalars see zero gradient at walls
   CHECK(q(2, -1) == q(2, 0));
   CHECK(q(-2, 3) == q(1, 3));
@@ -160,12 +162,12 @@ TEST_CASE("core.boundary.inflow_outflow_axis") {
   fill_ghosts(ut, g, bc, FieldRole::swirl);
   fill_ghosts(q, g, bc, FieldRole::scalar);
   // axis: radial and swirl velocity vanish, axial velocity and scalars are even
-  CHECK(ur(-1, 2) == doctest::Approx(-ur(0, 2)));
-  CHECK(ut(-1, 2) == doctest::Approx(-ut(0, 2)));
+  CHECK(ur(-1, 2) == test::near(-ur(0, 2)));
+  CHECK(ut(-1, 2) == test::near(-ut(0, 2)));
   CHECK(uz(-1, 2) == uz(0, 2));
   CHECK(q(-2, 2) == q(1, 2));
   // inflow: face values are the inflow data
-  CHECK(0.5 * (uz(3, -1) + uz(3, 0)) == doctest::Approx(2.0));
+  CHECK(0.5 * (uz(3, -1) + uz(3, 0)) == test::near(2.0));
   CHECK(0.5 * (ur(3, -1) + ur(3, 0)) == doctest::Approx(0.0));
   CHECK(q(3, -1) == 0.25);  // an advected scalar's upwind state: the inflow value in every ghost
   CHECK(q(3, -2) == 0.25);
@@ -175,4 +177,40 @@ TEST_CASE("core.boundary.inflow_outflow_axis") {
   CHECK(q(3, 5) == q(3, 4));
   CHECK(bc_from_name("free_slip") == BcType::free_slip);
   CHECK_FALSE(bc_from_name("freeslip").has_value());
+}
+
+TEST_CASE("core.boundary.spinning_walls_turn_at_omega_r") {
+  // A container turning as a whole at omega: its bottom (a z face) moves at omega r of each
+  // column, its cylinder (r = R) at omega R; the in-plane components stay at rest. The face value
+  // (mean of ghost and mirror) is the wall's.
+  const double omega = 3.0, R = 1.2;
+  const Grid g = Grid::make(Geometry::axisymmetric, {6, 5, 1}, {0, 0, 0}, {R, 1, 0}, 2);
+  FieldStore s(g);
+  View ur = s.add("ur", "m/s").view(), ut = s.add("ut", "m/s").view();
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 6; ++i) {
+      ur(i, j) = 0.1 * (i + 1) + j;
+      ut(i, j) = 0.3 * (i + 1) - 0.2 * j;
+    }
+  BoundarySet bc;
+  bc.face[x_lo].type = BcType::axis;
+  for (int f : {x_hi, y_lo, y_hi}) {
+    bc.face[f].type = BcType::no_slip;
+    bc.face[f].omega = omega;
+  }
+  bc.face[y_hi].velocity = {0, 0, 0.5};  // a lid also sliding: velocity[2] adds to omega r
+  fill_ghosts(ur, g, bc, FieldRole::velocity_x);
+  fill_ghosts(ut, g, bc, FieldRole::swirl);
+  for (int i = 0; i < 6; ++i) {
+    const double r = g.centre(0, i);
+    CHECK(0.5 * (ut(i, -1) + ut(i, 0)) == test::near(omega * r));
+    CHECK(0.5 * (ut(i, -2) + ut(i, 1)) == test::near(omega * r));
+    CHECK(0.5 * (ut(i, 5) + ut(i, 4)) == test::near(omega * r + 0.5));
+    CHECK(0.5 * (ur(i, -1) + ur(i, 0)) == doctest::Approx(0.0));
+  }
+  for (int j = 0; j < 5; ++j) {
+    CHECK(0.5 * (ut(6, j) + ut(5, j)) == test::near(omega * R));
+    CHECK(0.5 * (ur(6, j) + ur(5, j)) == doctest::Approx(0.0));
+  }
+  CHECK(wall_swirl(bc.face[y_hi], 0.4) == test::near(0.5 + omega * 0.4));
 }

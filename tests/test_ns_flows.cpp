@@ -4,6 +4,8 @@
 // the weak method must fail (detected) and the robust one survive.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -133,7 +135,7 @@ TEST_CASE("ns.couette_second_order") {
 TEST_CASE("ns.still_pool_density_ratio_1400") {
   // Suspension (1700 kg/m^3) under air (1.2 kg/m^3) at rest under gravity: gravity and the
   // pressure gradient meet on the same faces, so the velocity stays at round-off: measured
-  // 5.7e-14 m/s after 1000 steps; asserted below 1e-12 m/s. And the pressure is the hydrostatic
+  // 4.3e-13 m/s after 1000 steps (5.7e-14 before the consistent transport); asserted below 1e-12 m/s. And the pressure is the hydrostatic
   // one (a pool on which gravity never acted would also be at rest): between the bottom and the
   // top cell centres rho_l g (0.1 - h/2) + rho_air g (0.1 - h/2), to 1e-6 relative.
   const Run r = run_scene_file("dam_break.toml",
@@ -150,7 +152,40 @@ TEST_CASE("ns.still_pool_density_ratio_1400") {
   const double h = 0.2 / 32, dp = p[0] - p[31 * 32];
   const double hydrostatic = 9.81 * (1700 + 1.2) * (0.1 - h / 2);
   MESSAGE("bottom - top pressure " << dp << " Pa, hydrostatic " << hydrostatic << " Pa");
-  CHECK(dp == doctest::Approx(hydrostatic).epsilon(1e-6));
+  CHECK(dp == test::near(hydrostatic).epsilon(1e-6));
+}
+
+TEST_CASE("ns.still_pool_around_solids") {
+  // The same pool with a pillar standing through the surface and a block under it (the mill's
+  // shaft and a disk): solid cells hold no liquid, their walls take the fluid's own viscosity, the
+  // VOF reads the fluid beside them, and the pool stays at rest to round-off (measured 5.9e-13 m/s
+  // after 1000 steps; asserted 1e-12 m/s like the open pool).
+  const Run r = run_scene_file("dam_break.toml",
+                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
+                                "ns.rho=1700", "ns.mu=0.02", "ns.solid_boxes=[0.08,0.0,0.12,0.16,0.02,0.03,0.06,0.05]",
+                                "time.max_steps=1000", "time.t_end=100", "output.interval=0"},
+                               "pool_solids");
+  REQUIRE(r.outcome.code == exit_ok);
+  CHECK(r.outcome.step == 1000);
+  MESSAGE("max |u| after 1000 steps: " << r.results.at("max_speed") << " m/s");
+  CHECK(r.results.at("max_speed") < 1e-12);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  const Snapshot c = read_snapshot((r.dir / "checkpoint.h5").string());
+  const std::vector<double>& a = c.fields.at("alpha").values;  // (ny, nx), x fastest
+  const double h = 0.2 / 32;
+  int solid = 0;
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i) {
+      const double x = (i + 0.5) * h, y = (j + 0.5) * h;
+      const bool in = (x > 0.08 && x < 0.12 && y < 0.16) || (x > 0.02 && x < 0.06 && y > 0.03 && y < 0.05);
+      if (in) {
+        ++solid;
+        CHECK(a[std::size_t(j * 32 + i)] == 0.0);
+      } else {
+        CHECK(std::fabs(a[std::size_t(j * 32 + i)] - (y < 0.1 ? 1.0 : 0.0)) < 1e-12);  // the surface where it started
+      }
+    }
+  CHECK(solid == 6 * 26 + 7 * 3);
 }
 
 TEST_CASE("ns.viscous_explicit_fails_implicit_survives") {
@@ -276,14 +311,14 @@ TEST_CASE("ns.dam_break_martin_moyce") {
   for (const auto& row : fs) CHECK(std::fabs(row.at("liquid_volume_per_m") / fs.front().at("liquid_volume_per_m") - 1) < 1e-10);
   // The residual column: H / a starts at 2 and falls (measured 0.736 at T = 3.6).
   const auto h = read_csv_rows(r.dir / "height.csv");
-  CHECK(h.front().at("H_over_a") == doctest::Approx(2.0).epsilon(1e-12));
+  CHECK(h.front().at("H_over_a") == test::near(2.0).epsilon(1e-12));
   CHECK(h.back().at("H_over_a") > 0.6);
   CHECK(h.back().at("H_over_a") < 0.85);
   // h(x) every 0.01 s from t = 0 to 0.19: 20 rows of 80 columns; at t = 0 the box's top over its own.
   const auto sh = read_csv_rows(r.dir / "surface_height.csv");
   CHECK(sh.size() == 20u * 80u);
   for (std::size_t c = 0; c < 80; ++c)
-    CHECK(sh[c].at("h") == doctest::Approx(sh[c].at("x") < 0.05715 ? 0.1143 : 0.0).epsilon(1e-12));
+    CHECK(sh[c].at("h") == test::near(sh[c].at("x") < 0.05715 ? 0.1143 : 0.0).epsilon(1e-12));
 }
 
 TEST_CASE("ns.dam_break_transport_pair") {
@@ -316,6 +351,32 @@ TEST_CASE("ns.dam_break_transport_pair") {
   CHECK(std::fabs(cons.results.at("liquid_volume_change_relative")) < 1e-10);
 }
 
+TEST_CASE("ns.dam_break_at_ten_thousand_to_one") {
+  // Air ten times lighter (0.1 kg/m^3: 1e4:1) on 80 x 30: at cfl 0.1 the column runs to T = 3.6
+  // with its energy never 0.5 % above the start (measured 0.24 %), Z = 5.00 and H/a = 0.741 as at
+  // 1000:1, the air's kinetic energy 9.5e-5 of the liquid's; at the scene's cfl 0.2 the energy
+  // check stops it (t = 0.098 s): the step limit tightens with the ratio, and the run says so.
+  const std::vector<std::string> base = {"grid.n=[80,30]", "ns.rho_air=0.1", "output.interval=0", "ns.surface_interval=0"};
+  auto with = [&](const char* cfl) {
+    std::vector<std::string> s = base;
+    s.push_back(std::string("time.cfl=") + cfl);
+    return s;
+  };
+  const Run ok = run_scene_file("dam_break.toml", with("0.1"), "dam_1e4");
+  REQUIRE(ok.outcome.code == exit_ok);
+  const auto rows = read_csv_rows(ok.dir / "free_surface.csv");
+  const double rise = energy_rise(rows);
+  MESSAGE("1e4:1, cfl 0.1: energy rise " << rise << ", Z " << ok.results.at("front_position") / 0.05715);
+  CHECK(rise < 0.005);
+  CHECK(std::fabs(ok.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(ok.results.at("front_position") / 0.05715 == test::near(5.0).epsilon(0.03));
+  CHECK(rows.back().at("kinetic_energy_air_per_m") < 1e-3 * rows.back().at("kinetic_energy_liquid_per_m"));
+  const Run fast = run_scene_file("dam_break.toml", with("0.2"), "dam_1e4_fast");
+  MESSAGE(fast.outcome.message);
+  CHECK(fast.outcome.code == exit_blowup);
+  CHECK(fast.outcome.message.find("energy of the closed, unforced flow grew") != std::string::npos);
+}
+
 TEST_CASE("ns.dam_break_past_the_time_step_limit") {
   // Past the step the scheme tolerates (80 x 30 at cfl 0.4: the energy rose 840 % when not
   // checked and the run ended "successfully"), the energy check stops it with its message.
@@ -343,6 +404,30 @@ TEST_CASE("ns.energy_check_keeps_its_baseline_across_a_restart") {
   MESSAGE("uninterrupted: stopped at step " << full.outcome.step << "; resumed at " << rest.outcome.first_step
                                             << ": stopped at step " << rest.outcome.step);
   CHECK(rest.outcome.first_step == part.outcome.step);
+  CHECK(rest.outcome.code == exit_blowup);
+  CHECK(rest.outcome.step == full.outcome.step);
+}
+
+TEST_CASE("ns.spin_up_past_the_time_step_limit_keeps_its_budget_across_a_restart") {
+  // The spin-up on 32 x 80 at cfl 0.8, past the two-fluid step limit: the energy of the closed
+  // container outgrows the work its spinning walls did (measured: stopped at t = 0.47 s, step
+  // 808, with 7.2e-3 J against 3.9e-3 J plus 3.2e-3 J of work), exit 3 with the budget in the
+  // message. Stopped 2 steps before and resumed, the run stops at the same step: the work done so
+  // far travels in the checkpoint (a resumed run that counted from zero would stop at once).
+  const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/spin_up.toml";
+  const std::vector<std::string> sets = {"grid.n=[32,80]", "time.cfl=0.8", "time.t_end=0.6", "output.interval=0"};
+  const auto dir = test::scratch_dir("spin_budget");
+  const test::Ran full = test::run_file(file, sets, (dir / "full").string());
+  MESSAGE(full.outcome.message);
+  REQUIRE(full.outcome.code == exit_blowup);
+  CHECK(full.outcome.message.find("while its spinning walls and solids did") != std::string::npos);
+  REQUIRE(full.outcome.step > 100);
+  auto first = sets;
+  first.push_back("time.max_steps=" + std::to_string(full.outcome.step - 2));
+  const test::Ran part = test::run_file(file, first, (dir / "split").string());
+  REQUIRE(part.outcome.code == exit_ok);
+  CHECK(part.results.at("wall_work") > 0.0);
+  const test::Ran rest = test::run_file(file, sets, (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
   CHECK(rest.outcome.code == exit_blowup);
   CHECK(rest.outcome.step == full.outcome.step);
 }
@@ -404,6 +489,110 @@ TEST_CASE("ns.cheap_steps_keep_the_answer") {
   CHECK(couette.results.at("couette_error_max") < 1e-3);
 }
 
+TEST_CASE("ns.spin_up_to_a_paraboloid") {
+  // scenes/spin_up.toml on its coarsest grid (16 x 40, h = 1.25 mm) at cfl 0.4, to t = 2 s: the
+  // container turning at 20 rad/s has spun the liquid up to solid-body rotation (measured 6.1e-4
+  // of Omega R) and its surface to the paraboloid, rise Omega^2 R^2 / (2 g) = 8.15 mm, to 2.6e-5 m
+  // at worst and 8.0e-6 m on average over the disk (a flat surface would be 2 mm off). Solid-body
+  // rotation pulls on no wall: the wall's torque is 2.2e-7 N m against the 6.3e-4 N m of
+  // mu Omega (2 pi R H) R (it was -7e-4 N m on 32 x 80 while tau_r_theta missed -mu u_theta / r).
+  const Run r = run_scene_file("spin_up.toml", {"grid.n=[16,40]", "time.cfl=0.4", "time.t_end=2", "output.interval=0"}, "spin_up");
+  REQUIRE(r.outcome.code == exit_ok);
+  const double rise = r.results.at("paraboloid_rise");
+  MESSAGE("paraboloid error max " << r.results.at("paraboloid_error_max") << " m, l1 " << r.results.at("paraboloid_error_l1")
+                                  << " m of rise " << rise << "; solid body " << r.results.at("solid_body_error_liquid")
+                                  << "; torque x_hi " << r.results.at("torque_x_hi") << " y_lo " << r.results.at("torque_y_lo"));
+  CHECK(rise == test::near(20.0 * 20.0 * 0.02 * 0.02 / (2 * 9.81)));
+  CHECK(r.results.at("paraboloid_touches_wall") == 0);
+  CHECK(r.results.at("paraboloid_error_max") < 0.005 * rise);
+  CHECK(r.results.at("paraboloid_error_l1") < 0.0015 * rise);
+  CHECK(r.results.at("solid_body_error_liquid") < 1e-3);
+  const double torque_scale = 0.5 * 20.0 * 2 * pi * 0.02 * 0.025 * 0.02;  // mu Omega (2 pi R H) R
+  CHECK(std::fabs(r.results.at("torque_x_hi")) < 1e-3 * torque_scale);
+  CHECK(std::fabs(r.results.at("torque_y_lo")) < 1e-3 * torque_scale);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(r.results.at("alpha_min") > -1e-12);
+  CHECK(r.results.at("alpha_max") < 1 + 1e-12);
+  // paraboloid.csv: the surface column by column against the exact annulus means.
+  const auto rows = read_csv_rows(r.dir / "paraboloid.csv");
+  REQUIRE(rows.size() == 16);
+  CHECK(rows.back().at("h_column") - rows.front().at("h_column") == test::near(rise * (1 - 1.0 / 16)).epsilon(0.02));  // the end columns' annulus means
+  // The walls at rest: nothing spins the liquid, the surface stays flat.
+  const Run still = run_scene_file("spin_up.toml", {"grid.n=[16,40]", "time.t_end=0.2", "output.interval=0", "boundary.x_hi.omega=0",
+                                                    "boundary.y_lo.omega=0", "boundary.y_hi.omega=0"}, "spin_up_still");
+  REQUIRE(still.outcome.code == exit_ok);
+  CHECK(still.results.count("paraboloid_error_max") == 0);
+  const auto flat = read_csv_rows(still.dir / "surface_height.csv");
+  for (const auto& row : flat) CHECK(row.at("h") == test::near(0.025).epsilon(1e-9));
+}
+
+TEST_CASE("ns.spin_up_around_a_shaft") {
+  // The spin-up with a shaft (r < 2.5 mm, the whole height) turning with the container: the
+  // interface meets a spinning solid, as in the mill. The surface over the annulus is the same
+  // paraboloid (z0 from the annulus' liquid); measured errors 2.4e-5 m (max), 7.9e-6 m (mean) and
+  // solid-body rotation to 3.5e-4 on 16 x 40 at t = 2 s, as without the shaft; the shaft's torque
+  // 9.6e-9 N m, 1e-5 of mu Omega (2 pi r_s H) r_s. With the shaft at
+  // rest the liquid cannot turn as a whole and the surface is no paraboloid: no result.
+  const std::vector<std::string> sets = {"grid.n=[16,40]", "time.cfl=0.4", "time.t_end=2", "output.interval=0",
+                                         "ns.solid_boxes=[0.0,0.0,0.0025,0.05]", "ns.solid_omega=20"};
+  const Run r = run_scene_file("spin_up.toml", sets, "spin_shaft");
+  REQUIRE(r.outcome.code == exit_ok);
+  const double rise = r.results.at("paraboloid_rise");
+  MESSAGE("shaft: paraboloid error max " << r.results.at("paraboloid_error_max") << " m, l1 " << r.results.at("paraboloid_error_l1")
+                                         << " m; solid body " << r.results.at("solid_body_error_liquid") << "; torque on the shaft "
+                                         << r.results.at("torque_solids"));
+  CHECK(r.results.at("paraboloid_error_max") < 0.005 * rise);
+  CHECK(r.results.at("paraboloid_error_l1") < 0.0015 * rise);
+  CHECK(r.results.at("solid_body_error_liquid") < 1e-3);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(r.results.at("alpha_min") > -1e-12);
+  CHECK(r.results.at("alpha_max") < 1 + 1e-12);
+  const double torque_scale = 0.5 * 20.0 * 2 * pi * 0.0025 * 0.025 * 0.0025;  // mu Omega (2 pi r_s H) r_s
+  CHECK(std::fabs(r.results.at("torque_solids")) < 1e-2 * torque_scale);
+  CHECK(read_csv_rows(r.dir / "paraboloid.csv").size() == 14);  // the two shaft columns left out
+  std::vector<std::string> still = sets;
+  still.back() = "ns.solid_omega=0";
+  const Run s = run_scene_file("spin_up.toml", still, "spin_shaft_still");
+  REQUIRE(s.outcome.code == exit_ok);
+  CHECK(s.results.count("paraboloid_error_max") == 0);
+}
+
+TEST_CASE("ns.rotating_disk_in_liquid_has_the_one_fluid_torque") {
+  // The enclosed disk at Re 10 with two fluids, the housing full of liquid: the solid cells hold
+  // no liquid (their mixture is the air's), yet the disk's walls must take the liquid's viscosity,
+  // so the torque is the one-fluid one (measured 4e-6 relative with the consistent transport, 1e-7
+  // with the advective one; with the air's viscosity on the disk's faces it was far off).
+  const Run one = run_scene_file("rotating_disk.toml", {}, "disk_one_fluid");
+  const Run two = run_scene_file("rotating_disk.toml",
+                                 {"ns.two_fluid=true", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.105,0.0125]", "ns.rho_air=0.001",
+                                  "ns.mu_air=1e-6"},
+                                 "disk_two_fluids");
+  REQUIRE(one.outcome.code == exit_ok);
+  REQUIRE(two.outcome.code == exit_ok);
+  const double T1 = one.results.at("torque_solids"), T2 = two.results.at("torque_solids");
+  MESSAGE("disk torque: one fluid " << T1 << ", two fluids " << T2 << " N m");
+  CHECK(T2 == test::near(T1).epsilon(1e-4));
+  CHECK(two.results.at("torque_x_hi") == test::near(one.results.at("torque_x_hi")).epsilon(1e-4));
+}
+
+TEST_CASE("ns.spinning_wall_scene_errors") {
+  auto problems = [&](const std::string& scene, std::vector<std::string> sets) {
+    try {
+      load_scene_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/" + scene, sets);
+    } catch (const SceneError& e) {
+      std::string all;
+      for (const auto& p : e.problems()) all += p + "\n";
+      return all;
+    }
+    return std::string();
+  };
+  CHECK(problems("spin_up.toml", {}).empty());
+  CHECK(problems("spin_up.toml", {"ns.swirl=false"}).find("it needs ns.swirl = true") != std::string::npos);
+  CHECK(problems("spin_up.toml", {"boundary.y_hi.type=free_slip"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
+  CHECK(problems("dam_break.toml", {"boundary.y_lo.omega=1.0"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
+  CHECK(problems("annulus.toml", {"boundary.x_lo.omega=1.0"}).find("for the ns model so far") != std::string::npos);
+}
+
 TEST_CASE("ns.enclosed_rotating_disk_torque") {
   // A disk (a = 0.1 m, 2.5 mm thick) spinning at 1 rad/s in a closed housing with axial gaps
   // s = 5 mm (G = s/a = 0.05), at Re = Omega a^2 / nu = 10 and 100: Daily & Nece's laminar regime I
@@ -419,16 +608,18 @@ TEST_CASE("ns.enclosed_rotating_disk_torque") {
     const double Re = Om * a * a / mu;  // rho = 1
     const double CM = 2 * std::fabs(T) / (Om * Om * std::pow(a, 5));
     MESSAGE("Re " << Re << ": C_M " << CM << ", regime I 2 pi/(G Re) = " << 2 * pi / (G * Re) << "; faces " << Tz << " against "
-                  << -pi * mu * Om * std::pow(a, 4) / s << " N m; walls " << walls);
+                  << -pi * mu * Om * std::pow(a, 4) / s << " N m; walls " << walls << ", imbalance " << (T + walls) / T);
     CHECK(T < 0.0);                                        // the fluid brakes the disk
-    CHECK(r.results.at("power_solids") == doctest::Approx(-Om * T).epsilon(1e-12));
-    CHECK(std::fabs(T + walls) < 0.01 * std::fabs(T));     // steady: the housing takes all of it (0.2 %)
-    CHECK(Tz == doctest::Approx(-pi * mu * Om * std::pow(a, 4) / s).epsilon(0.08));  // measured +5.6 %
+    CHECK(r.results.at("power_solids") == test::near(-Om * T).epsilon(1e-12));
+    // Steady: the housing takes all of it, to the steady state's tolerance (measured 5e-9 and
+    // 4e-7 relative; 0.2 % while the rim's torque missed the -mu u_theta / r of tau_r_theta).
+    CHECK(std::fabs(T + walls) < 1e-5 * std::fabs(T));
+    CHECK(Tz == test::near(-pi * mu * Om * std::pow(a, 4) / s).epsilon(0.08));  // measured +5.6 %
     CHECK(CM * G * Re / (2 * pi) > 1.10);                  // the rim and the edges add 15 %
     CHECK(CM * G * Re / (2 * pi) < 1.22);
     cm.push_back(CM * Re);
   }
-  CHECK(cm[1] == doctest::Approx(cm[0]).epsilon(0.01));   // C_M ~ 1 / Re in regime I
+  CHECK(cm[1] == test::near(cm[0]).epsilon(0.01));   // C_M ~ 1 / Re in regime I
   // A disk reaching the housing's wall seals the gap below it off: refused, not a singular solve.
   std::string why;
   try {
