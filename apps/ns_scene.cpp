@@ -68,6 +68,10 @@ Schema ns_schema() {
                 "from r = 0, disks), cells whose centres lie inside any box are solid")
       .length(0, 96);
   s.real("ns.solid_omega", 0.0, "rad/s", "the solids' spin about the axis (axisymmetric with ns.swirl: u_theta = omega r inside them)");
+  s.real_array("ns.solid_omegas", "[]", "rad/s",
+               "one spin per box of ns.solid_boxes, in their order, in place of ns.solid_omega (a shaft and its disks turning, "
+               "a stator ring at rest: 0); boxes that overlap must share their spin")
+      .length(0, 16);
   s.real("ns.surface_interval", 0.0, "s",
          "two fluids on 2-D and axisymmetric grids: simulated time between rows of surface_height.csv, the height of the "
          "free surface (where alpha = 1/2) over each column; 0: none (free_surface.csv, with the liquid volume and each "
@@ -210,24 +214,39 @@ class NsModel final : public Model {
     }
     opt_ = o;
     ns_ = std::make_unique<NsStepper>(store_, bc_, o);
-    if (!solid_.empty()) ns_->set_solid(solid_, omega_);
+    if (!solid_.empty()) ns_->set_solid(solid_, solid_spin_);
   }
 
   // ns.solid_boxes and ns.solid_omega: the mask of solid cells (those whose centres lie in a box).
   void read_solids(Scene& scene, const NsOptions& o) {
     const auto b = scene.get_real_array("ns.solid_boxes");
-    omega_ = scene.get_real("ns.solid_omega");
+    const double omega = scene.get_real("ns.solid_omega");
+    const auto omegas = scene.get_real_array("ns.solid_omegas");
     if (b.empty()) {
-      if (omega_ != 0.0) scene.error("ns.solid_omega", "there are no solids (ns.solid_boxes) to spin");
+      if (omega != 0.0) scene.error("ns.solid_omega", "there are no solids (ns.solid_boxes) to spin");
+      if (!omegas.empty()) scene.error("ns.solid_omegas", "there are no solids (ns.solid_boxes) to spin");
       scene.throw_if_errors();
       return;
     }
     const int dim = grid_.dim, per = 2 * dim;
     if (b.size() % std::size_t(per) != 0) scene.error("ns.solid_boxes", "needs " + std::to_string(per) + " numbers per box (its lower then upper corner)");
-    if (omega_ != 0.0 && !o.swirl) scene.error("ns.solid_omega", "a spinning solid needs grid.geometry = \"axisymmetric\" and ns.swirl = true");
+    const std::size_t boxes = b.size() / std::size_t(per);
+    if (!omegas.empty() && omegas.size() != boxes)
+      scene.error("ns.solid_omegas", "needs one spin per box of ns.solid_boxes (" + std::to_string(boxes) + ")");
+    if (!omegas.empty() && omega != 0.0) scene.error("ns.solid_omegas", "replaces ns.solid_omega: set one of them");
+    std::vector<double> spin(boxes, omega);
+    if (omegas.size() == boxes) spin = omegas;
+    bool spins = false;
+    for (double w : spin) spins = spins || w != 0.0;
+    if (spins && !o.swirl)
+      scene.error(omegas.empty() ? "ns.solid_omega" : "ns.solid_omegas", "a spinning solid needs grid.geometry = \"axisymmetric\" and ns.swirl = true");
     scene.throw_if_errors();
     solid_.assign(grid_.cells(), 0);
+    solid_box_.assign(grid_.cells(), -1);
+    solid_spin_.assign(grid_.cells(), 0.0);
+    box_spin_ = spin;
     std::size_t count = 0;
+    bool overlap_reported = false;
     for (std::size_t q = 0; q + std::size_t(per) <= b.size(); q += std::size_t(per))
       for (int k = 0; k < grid_.n[2]; ++k)
         for (int j = 0; j < grid_.n[1]; ++j)
@@ -238,9 +257,18 @@ class NsModel final : public Model {
               const double x = grid_.centre(d, c[d]);
               in = in && x > b[q + std::size_t(d)] && x < b[q + std::size_t(dim + d)];
             }
-            unsigned char& f = solid_[(std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i];
-            if (in && !f) ++count;
-            if (in) f = 1;
+            const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
+            if (!in) continue;
+            const int box = int(q / std::size_t(per));
+            if (!solid_[id]) ++count;
+            else if (spin[std::size_t(solid_box_[id])] != spin[std::size_t(box)] && !overlap_reported) {
+              scene.error("ns.solid_omegas", "boxes " + std::to_string(solid_box_[id]) + " and " + std::to_string(box) +
+                                                 " overlap with different spins");
+              overlap_reported = true;
+            }
+            solid_[id] = 1;
+            solid_box_[id] = box;
+            solid_spin_[id] = spin[std::size_t(box)];
           }
     if (count == 0) scene.error("ns.solid_boxes", "holds no cell centre");
     if (count == grid_.cells()) scene.error("ns.solid_boxes", "fills the whole domain");
@@ -253,11 +281,10 @@ class NsModel final : public Model {
                                         " separate regions; on this grid they must leave it connected");
     scene.throw_if_errors();
     // A spinning solid drives the flow like a moving wall: its fastest point sets the velocity scale.
-    double rmax = 0;
     for (int j = 0; j < grid_.n[1]; ++j)
       for (int i = 0; i < grid_.n[0]; ++i)
-        if (solid_[std::size_t(j) * grid_.n[0] + i]) rmax = std::max(rmax, grid_.face(0, i + 1));
-    wall_speed_ = std::max(wall_speed_, std::fabs(omega_) * rmax);
+        if (solid_[std::size_t(j) * grid_.n[0] + i])
+          wall_speed_ = std::max(wall_speed_, std::fabs(solid_spin_[std::size_t(j) * grid_.n[0] + i]) * grid_.face(0, i + 1));
   }
 
   std::string name() const override { return "ns"; }
@@ -312,7 +339,7 @@ class NsModel final : public Model {
     // free_surface.csv's first row and the energy check's baseline: the initial state as the
     // driver left it (a perturbation included).
     if (opt_.two_fluid && surface_.empty()) record_surface(0.0);
-    if (!solid_.empty()) ns_->set_solid(solid_, omega_);  // the initial state's solid cells at omega r
+    if (!solid_.empty()) ns_->set_solid(solid_, solid_spin_);  // the initial state's solid cells at omega r
     ns_->project_initial();
   }
 
@@ -436,7 +463,9 @@ class NsModel final : public Model {
       const Torques q = torques();
       r.push_back({"torque_solids", q.on[6], "N m"});
       r.push_back({"torque_solids_z_faces", q.on[7], "N m"});
-      r.push_back({"power_solids", -omega_ * q.on[6], "W"});  // what drives them against the fluid
+      r.push_back({"power_solids", q.power[6], "W"});  // what they do on the fluid: what drives them against it
+      if (q.box.size() > 1)
+        for (std::size_t b = 0; b < q.box.size(); ++b) r.push_back({"torque_solid_" + std::to_string(b), q.box[b], "N m"});
       r.push_back({"power_walls_and_solids", q.power_total(), "W"});  // what all of them do on the fluid now
       if (closed_) r.push_back({"wall_work", work_, "J"});  // the energy budget's work so far
       for (int f = 0; f < 4; ++f)
@@ -468,9 +497,18 @@ class NsModel final : public Model {
     if (opt_.swirl && !torque_.empty()) {
       std::ostringstream o;
       o.precision(10);
-      o << "t,torque_solids,torque_x_lo,torque_x_hi,torque_y_lo,torque_y_hi,power_solids\n";
-      for (const auto& [t, q] : torque_)
-        o << t << "," << q.on[6] << "," << q.on[0] << "," << q.on[1] << "," << q.on[2] << "," << q.on[3] << "," << -omega_ * q.on[6] << "\n";
+      o << "t,torque_solids,torque_x_lo,torque_x_hi,torque_y_lo,torque_y_hi,power_solids,power_walls_and_solids";
+      const std::size_t nb = torque_.front().second.box.size();
+      if (nb > 1)
+        for (std::size_t b = 0; b < nb; ++b) o << ",torque_solid_" << b;
+      o << "\n";
+      for (const auto& [t, q] : torque_) {
+        o << t << "," << q.on[6] << "," << q.on[0] << "," << q.on[1] << "," << q.on[2] << "," << q.on[3] << "," << q.power[6] << ","
+          << q.power_total();
+        if (nb > 1)
+          for (double v : q.box) o << "," << v;
+        o << "\n";
+      }
       write_text_atomic(dir + "/torque.csv", o.str());
     }
     if (centerlines_) {
@@ -808,10 +846,12 @@ class NsModel final : public Model {
   struct Torques {
     std::array<double, 8> on{};  // [7]: the solids' part through their z-normal faces (a disk's faces, not its rim)
     std::array<double, 7> power{};  // [W] what each wall (and [6] the solids) does on the fluid: -F . u_wall
+    std::vector<double> box;        // [N m] on each box of ns.solid_boxes (their sum is on[6])
     double power_total() const { return power[0] + power[1] + power[2] + power[3] + power[6]; }
   };
   Torques torques() const {
     Torques out;
+    out.box.assign(box_spin_.size(), 0.0);
     const Grid& g = grid_;
     const ConstView w = store_["w"].view();
     const bool masks = !solid_.empty();
@@ -830,7 +870,7 @@ class NsModel final : public Model {
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i);
             const double A = g.face_area(d, fi, fj, 0);
             const bool boundary = d == 0 ? (ni < 0 || ni >= g.n[0]) : (nj < 0 || nj >= g.n[1]);
-            int slot = -1;
+            int slot = -1, box = -1;
             double wall = 0.0;
             if (boundary) {
               const int f = 2 * d + side;
@@ -839,7 +879,9 @@ class NsModel final : public Model {
               wall = wall_swirl(bc_.face[std::size_t(f)], rf);
             } else if (solid(ni, nj)) {
               slot = 6;
-              wall = omega_ * rf;
+              const std::size_t id = std::size_t(nj) * g.n[0] + ni;
+              box = solid_box_[id];
+              wall = solid_spin_[id] * rf;
             } else {
               continue;
             }
@@ -851,6 +893,7 @@ class NsModel final : public Model {
             out.on[std::size_t(slot)] += t;
             out.power[std::size_t(slot)] -= t / rf * wall;  // the force t / r_f on a wall moving at u_wall
             if (slot == 6 && d == 1) out.on[7] += t;
+            if (box >= 0) out.box[std::size_t(box)] += t;
           }
       }
     return out;
@@ -887,7 +930,8 @@ class NsModel final : public Model {
     }
     // Solids turning with it that fill whole columns (a shaft): the surface lies over the rest.
     if (!solid_.empty()) {
-      if (omega_ != om) return 0.0;
+      for (double w : box_spin_)
+        if (w != om) return 0.0;
       for (int i = 0; i < grid_.n[0]; ++i)
         for (int j = 1; j < grid_.n[1]; ++j)
           if (solid_column(i) != bool(solid_[std::size_t(j) * grid_.n[0] + i])) return 0.0;
@@ -983,7 +1027,9 @@ class NsModel final : public Model {
   double power_n_ = 0.0;  // [W] their power at the start of the step being taken
   double dt_ = 0.0;
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
-  double omega_ = 0.0;                 // their spin [rad/s]
+  std::vector<int> solid_box_;         // the box of ns.solid_boxes each solid cell belongs to (-1: fluid)
+  std::vector<double> solid_spin_;     // each cell's spin [rad/s] (0 in the fluid)
+  std::vector<double> box_spin_;       // each box's
   std::vector<std::pair<double, Torques>> torque_;  // the torque time series (swirl grids)
   SolveStats last_;
   std::unique_ptr<NsStepper> ns_;

@@ -14,7 +14,7 @@
 // Face viscosities mx/my/mz sit on the low face of each cell (as face velocities do). Ghost
 // values of q must be filled (a Dirichlet wall ghost makes the face flux the half-cell one). A
 // cell beside a solid cell (fluid mask 0) sees the solid's velocity on the shared face, half a
-// cell away: at rest in the r-z plane, omega r_face in swirl.
+// cell away: at rest in the r-z plane, omega r_face in swirl (omega the solid cell's own spin).
 
 #include <cmath>
 
@@ -29,8 +29,8 @@ struct FaceMu {
 };
 
 // div(mu grad q) at cell (i, j, k) [field unit * Pa / m^2]; `fluid` may be empty (no solids).
-// omega: the solids' spin [rad/s] for the swirl component, 0 for in-plane ones.
-inline double diffusion(const Grid& g, const FaceMu& mu, ConstView q, ConstView fluid, double omega, int i, int j,
+// spin: each solid cell's spin [rad/s] for the swirl component; empty for in-plane ones (at rest).
+inline double diffusion(const Grid& g, const FaceMu& mu, ConstView q, ConstView fluid, ConstView spin, int i, int j,
                         int k) noexcept {
   const bool masks = fluid.p != nullptr;
   const double qc = q(i, j, k);
@@ -39,11 +39,11 @@ inline double diffusion(const Grid& g, const FaceMu& mu, ConstView q, ConstView 
     const int di = d == 0, dj = d == 1, dk = d == 2;
     double ql = q(i - di, j - dj, k - dk), qh = q(i + di, j + dj, k + dk), wl = 1.0, wh = 1.0;
     if (masks && fluid(i - di, j - dj, k - dk) < 0.5) {
-      ql = omega * (d == 0 ? g.face(0, i) : g.centre(0, i));
+      ql = spin.p ? spin(i - di, j - dj, k - dk) * (d == 0 ? g.face(0, i) : g.centre(0, i)) : 0.0;
       wl = 2.0;
     }
     if (masks && fluid(i + di, j + dj, k + dk) < 0.5) {
-      qh = omega * (d == 0 ? g.face(0, i + 1) : g.centre(0, i));
+      qh = spin.p ? spin(i + di, j + dj, k + dk) * (d == 0 ? g.face(0, i + 1) : g.centre(0, i)) : 0.0;
       wh = 2.0;
     }
     const double flux_hi = g.face_area(d, i + di, j + dj, k + dk) * mu[d](i + di, j + dj, k + dk) * wh * (qh - qc) / g.h[d];
@@ -68,16 +68,16 @@ inline double solid_wall_coefficient(const Grid& g, const FaceMu& mu, ConstView 
   return w / g.cell_volume(i, j, k);
 }
 
-// sum over solid faces of 2 mu_f A_f / (h V) * omega r_f: the spinning wall's pull on the swirl
-// [N/m^3].
-inline double solid_wall_source(const Grid& g, const FaceMu& mu, ConstView fluid, double omega, int i, int j, int k) noexcept {
+// sum over solid faces of 2 mu_f A_f / (h V) * omega r_f, omega each solid neighbour's spin
+// (`spin`, [rad/s]): the spinning walls' pull on the swirl [N/m^3].
+inline double solid_wall_source(const Grid& g, const FaceMu& mu, ConstView fluid, ConstView spin, int i, int j, int k) noexcept {
   double w = 0.0;
   for (int d = 0; d < g.dim; ++d) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
     const double r_lo = d == 0 ? g.face(0, i) : g.centre(0, i), r_hi = d == 0 ? g.face(0, i + 1) : g.centre(0, i);
-    w += (1.0 - fluid(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d] * omega * r_lo;
+    w += (1.0 - fluid(i - di, j - dj, k - dk)) * 2.0 * mu[d](i, j, k) * g.face_area(d, i, j, k) / g.h[d] * spin(i - di, j - dj, k - dk) * r_lo;
     w += (1.0 - fluid(i + di, j + dj, k + dk)) * 2.0 * mu[d](i + di, j + dj, k + dk) * g.face_area(d, i + di, j + dj, k + dk) / g.h[d] *
-         omega * r_hi;
+         spin(i + di, j + dj, k + dk) * r_hi;
   }
   return w / g.cell_volume(i, j, k);
 }

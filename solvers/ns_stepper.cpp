@@ -48,6 +48,8 @@ ConstView NsStepper::source() const { return source_.empty() ? ConstView{} : s_[
 
 ConstView NsStepper::fluid() const { return has_solid_ ? s_[cell_field("fluid")].cview() : ConstView{}; }
 
+ConstView NsStepper::solid_spin() const { return spinning_ ? s_[cell_field("solid_omega")].cview() : ConstView{}; }
+
 NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options)
     : s_(store), bc_(bc), opt_(options), proj_(store.grid(), bc, options.pressure) {
   const Grid& g = s_.grid();
@@ -156,12 +158,31 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
 NsStepper::~NsStepper() = default;
 
 void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double omega) {
+  set_solid(solid_cells, std::vector<double>(solid_cells.size(), omega));
+}
+
+void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, const std::vector<double>& omega_cells) {
   const Grid g = s_.grid();
-  if (solid_cells.size() != g.cells()) throw std::invalid_argument("set_solid: one flag per cell");
-  if (omega != 0.0 && !opt_.swirl) throw std::invalid_argument("a spinning solid needs the axisymmetric swirl");
+  if (solid_cells.size() != g.cells() || omega_cells.size() != g.cells()) throw std::invalid_argument("set_solid: one flag and one spin per cell");
+  bool spins = false;
+  for (std::size_t q = 0; q < solid_cells.size(); ++q) spins = spins || (solid_cells[q] && omega_cells[q] != 0.0);
+  if (spins && !opt_.swirl) throw std::invalid_argument("a spinning solid needs the axisymmetric swirl");
   if (!s_.has(field("fluid"))) s_.add(field("fluid"), "1");
   has_solid_ = true;
-  omega_ = omega;
+  // The solids' spin, a field only where one spins (its ghosts mirror the cells inside, as the mask's do).
+  if (spins) {
+    if (!s_.has(field("solid_omega"))) s_.add(field("solid_omega"), "rad/s");
+    const View sp = s_[cell_field("solid_omega")].view();
+    for (double& v : s_[cell_field("solid_omega")].storage()) v = 0.0;
+    const unsigned char* sc = solid_cells.data();
+    const double* oc = omega_cells.data();
+    parallel_for("ns_solid_spin", cell_box(g.n), [=](int i, int j, int k) {
+      const std::size_t q = (std::size_t(k) * g.n[1] + j) * g.n[0] + i;
+      sp(i, j, k) = sc[q] ? oc[q] : 0.0;
+    });
+    fill_ghosts(sp, g, bc_, FieldRole::scalar);
+  }
+  spinning_ = spins;
   const View m = s_[cell_field("fluid")].view();
   for (double& v : s_[cell_field("fluid")].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
   const unsigned char* sc = solid_cells.data();
@@ -259,12 +280,13 @@ void NsStepper::impose_solid(const std::vector<std::string>& fields) {
   if (!has_solid_) return;
   const Grid g = s_.grid();
   const ConstView m = fluid();
-  const double om = omega_;
+  const ConstView spin = solid_spin();
+  const bool spinning = spin.p != nullptr;
   for (int c = 0; c < nc_; ++c) {
     const View q = s_[fields[std::size_t(c)]].view();
     const bool swirl = c >= g.dim;
     parallel_for("ns_impose_solid", cell_box(g.n), [=](int i, int j, int k) {
-      if (m(i, j, k) < 0.5) q(i, j, k) = swirl ? om * g.centre(0, i) : 0.0;
+      if (m(i, j, k) < 0.5) q(i, j, k) = swirl && spinning ? spin(i, j, k) * g.centre(0, i) : 0.0;
     });
   }
 }
@@ -480,7 +502,7 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
     const double gc = swirl ? 0.0 : grav[std::size_t(c)];
     const ConstView ur = uc[0], w = opt_.swirl ? uc[g.dim] : ConstView{};
     const bool has_swirl = opt_.swirl;
-    const double wall_omega = swirl ? omega_ : 0.0;
+    const ConstView spin = swirl ? solid_spin() : ConstView{};
     const ConstView u0 = uc[0], u1 = uc[1], u2 = uc[2];
     const ConstView gp = swirl ? ConstView{} : s_[face_field("gp_", c)].cview();
     const ConstView force = force_.empty() ? ConstView{} : s_[force_[std::size_t(c)]].cview();
@@ -499,7 +521,7 @@ void NsStepper::explicit_part(const std::vector<std::string>& in, const std::vec
       double visc = 0.0;
       if (explicit_visc) {
         const double mu_c = variable ? muc(i, j, k) : mu0;
-        visc += viscous::diffusion(g, mu, q, m, wall_omega, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k);
+        visc += viscous::diffusion(g, mu, q, m, spin, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k);
       }
       if (variable) {
         const ConstView comps[3] = {u0, u1, u2};
@@ -536,10 +558,10 @@ void NsStepper::implicit_operator_at_old(const std::vector<std::string>& un) {
     const ConstView q = s_[un[std::size_t(c)]].view();
     const View o = s_[lold_[std::size_t(c)]].view();
     const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
-    const double wall_omega = c >= g.dim ? omega_ : 0.0;
+    const ConstView spin = c >= g.dim ? solid_spin() : ConstView{};
     parallel_for("ns_viscous_old", cell_box(g.n), [=](int i, int j, int k) {
       const double mu_c = variable ? muc(i, j, k) : mu0;
-      o(i, j, k) = w * (viscous::diffusion(g, mu, q, m, wall_omega, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k));
+      o(i, j, k) = w * (viscous::diffusion(g, mu, q, m, spin, i, j, k) - viscous::hoop_coefficient(g, mu_c, kappa, i) * q(i, j, k));
     });
   }
 }
@@ -601,13 +623,14 @@ void NsStepper::predict(const std::vector<std::string>& out, bool corrector, dou
     const ConstView lo = lold_.empty() ? ConstView{} : s_[lold_[std::size_t(c)]].cview();
     const double th = theta_step_;
     const bool swirl = c >= g.dim;
-    const double om = omega_;
+    const ConstView spin = solid_spin();
+    const bool spinning = spin.p != nullptr;
     parallel_for("ns_visc_rhs", cell_box(g.n), [=](int i, int j, int k) {
       const double r_c = variable ? rho(i, j, k) : rho0;
       const double e = corrector ? 0.5 * (e1(i, j, k) + e2(i, j, k)) : e1(i, j, k);
       const double rhs = r_c / dt * (un(i, j, k) + dt * e) + (lo.p ? lo(i, j, k) : 0.0);
       // The spinning solid's velocity omega r_face, half a cell away.
-      const double wall = (masks && swirl && m(i, j, k) > 0.5) ? viscous::solid_wall_source(g, mu, m, om, i, j, k) : 0.0;
+      const double wall = (spinning && swirl && m(i, j, k) > 0.5) ? viscous::solid_wall_source(g, mu, m, spin, i, j, k) : 0.0;
       f(i, j, k) = rhs / th + wall;
       o(i, j, k) = un(i, j, k);
     });

@@ -120,8 +120,10 @@ class NsStepper {
   std::string field(const std::string& base) const { return opt_.prefix + base; }
 
   // Solid cells: fluid(i, j, k) = 0 marks a solid; omega [rad/s] spins the solid about the axis
-  // (axisymmetric swirl only). Call before project_initial().
+  // (axisymmetric swirl only): one for all, or one per cell (each solid its own; the field
+  // prefix + "solid_omega" is added only when one spins). Call before project_initial().
   void set_solid(const std::vector<unsigned char>& solid_cells, double omega);
+  void set_solid(const std::vector<unsigned char>& solid_cells, const std::vector<double>& omega_cells);
   // The viscosity [Pa s] on the faces normal to d, as the last step's viscous solve had it (the
   // fluids' mixture with two; the wall's face takes its cell's): for wall stresses and torques.
   ConstView face_viscosity(int d) const { return s_[face_field("mu_", d)].cview(); }
@@ -212,6 +214,7 @@ class NsStepper {
   void copy_field(const std::string& from, const std::string& to);
   FieldRole role(int c) const;
   ConstView fluid() const;
+  ConstView solid_spin() const;  // the solids' spin [rad/s] per cell, or empty when none spins
   ConstView source() const;  // the projection's source field, or empty
 
   FieldStore& s_;
@@ -223,7 +226,7 @@ class NsStepper {
   double explicit_viscous_dt_ = 0.0;
   double sqrt_volume_ = 1.0;  // sqrt of the domain's volume: rms -> the solvers' L2 norms
   bool variable_ = false, has_solid_ = false;
-  double omega_ = 0.0;
+  bool spinning_ = false;
   std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;
   std::vector<std::string> adv_;  // the advected u__A of consistent transport
   // The velocity a step's stages start from: u^n, or (consistent transport) u__A.

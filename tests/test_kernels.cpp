@@ -52,12 +52,19 @@ TEST_CASE("kernels.solid_wall_half_cell_terms") {
   CHECK(viscous::solid_wall_coefficient(g, mu, m, 1, 1, 0) == test::near(2 * 0.02 * A / (h * V)).epsilon(1e-14));
   CHECK(viscous::solid_wall_coefficient(g, mu, m, 0, 0, 0) == 0.0);   // no solid neighbour
   const double omega = 5.0, r_face = g.face(0, 2);
-  CHECK(viscous::solid_wall_source(g, mu, m, omega, 1, 1, 0) ==
+  View spin = s.add("spin", "rad/s").view();
+  spin(2, 1) = omega;  // the solid's own spin; fluid cells hold 0
+  CHECK(viscous::solid_wall_source(g, mu, m, spin, 1, 1, 0) ==
         test::near(2 * 0.02 * A / (h * V) * omega * r_face).epsilon(1e-14));
   // The cell above the solid (2, 2) sees it across a z face, at the cell's own radius.
   const double Az = g.face_area(1, 2, 2, 0), Vz = g.cell_volume(2, 2, 0);
-  CHECK(viscous::solid_wall_source(g, mu, m, omega, 2, 2, 0) ==
+  CHECK(viscous::solid_wall_source(g, mu, m, spin, 2, 2, 0) ==
         test::near(2 * 0.02 * Az / (h * Vz) * omega * g.centre(0, 2)).epsilon(1e-14));
+  // diffusion() puts the same wall value half a cell away: with q = 0 in the fluid, the flux
+  // through the solid's face is the source's, 2 mu A / h (omega r_face - 0) / V.
+  View q = s.add("q", "m/s").view();
+  CHECK(viscous::diffusion(g, mu, q, m, spin, 1, 1, 0) == test::near(2 * 0.02 * A / (h * V) * omega * r_face).epsilon(1e-14));
+  CHECK(viscous::diffusion(g, mu, q, m, ConstView{}, 1, 1, 0) == 0.0);  // no spin: a wall at rest
 }
 
 TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {

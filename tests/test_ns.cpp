@@ -229,7 +229,7 @@ TEST_CASE("ns.viscous_kernels_exact_on_polynomials") {
   const ConstView comps[3] = {u, v, ConstView{}};
   for (int j = 0; j < 8; ++j)
     for (int i = 0; i < 8; ++i) {
-      CHECK(viscous::diffusion(g, constant, q, ConstView{}, 0.0, i, j, 0) == test::near(2 * 1.5).epsilon(1e-10));
+      CHECK(viscous::diffusion(g, constant, q, ConstView{}, ConstView{}, i, j, 0) == test::near(2 * 1.5).epsilon(1e-10));
       CHECK(viscous::transpose_part(g, varying, comps, 0, i, j, 0) == test::near(mu1 * a).epsilon(1e-10));
       CHECK(viscous::transpose_part(g, varying, comps, 1, i, j, 0) == test::near(mu1 * b).epsilon(1e-10));
     }

@@ -575,6 +575,30 @@ TEST_CASE("ns.rotating_disk_in_liquid_has_the_one_fluid_torque") {
   CHECK(two.results.at("torque_x_hi") == test::near(one.results.at("torque_x_hi")).epsilon(1e-4));
 }
 
+TEST_CASE("ns.each_solid_spins_at_its_own_omega") {
+  // The enclosed disk turning at 1 rad/s with a stator ring at rest above it (r in [0.05, 0.1],
+  // one cell thick): each box's torque on its own (torque_solid_0, _1), the ring dragged forward,
+  // the disk braked harder than alone, and at the steady state the disk's torque taken by the
+  // ring and the housing together (measured 1e-5 relative). Only the disk does work.
+  const Run r = run_scene_file("rotating_disk.toml",
+                               {"ns.solid_boxes=[0.0,0.005,0.1,0.0075,0.05,0.01,0.1,0.01125]", "ns.solid_omegas=[1.0,0.0]",
+                                "ns.solid_omega=0"},
+                               "disk_and_stator");
+  REQUIRE(r.outcome.code == exit_ok);
+  const Run alone = run_scene_file("rotating_disk.toml", {}, "disk_alone");
+  REQUIRE(alone.outcome.code == exit_ok);
+  const double T0 = r.results.at("torque_solid_0"), T1 = r.results.at("torque_solid_1");
+  const double walls = r.results.at("torque_x_hi") + r.results.at("torque_y_lo") + r.results.at("torque_y_hi");
+  MESSAGE("disk " << T0 << ", ring " << T1 << ", housing " << walls << " N m; disk alone " << alone.results.at("torque_solids"));
+  CHECK(T0 < alone.results.at("torque_solids"));  // more negative: the ring's narrow gap
+  CHECK(T1 > 0.0);
+  CHECK(r.results.at("torque_solids") == test::near(T0 + T1).epsilon(1e-12));
+  CHECK(std::fabs(T0 + T1 + walls) < 1e-4 * std::fabs(T0));
+  CHECK(r.results.at("power_solids") == test::near(-1.0 * T0).epsilon(1e-12));
+  const auto rows = read_csv_rows(r.dir / "torque.csv");
+  CHECK(rows.back().at("torque_solid_1") == test::near(T1).epsilon(1e-8));  // (10 digits in the file)
+}
+
 TEST_CASE("ns.spinning_wall_scene_errors") {
   auto problems = [&](const std::string& scene, std::vector<std::string> sets) {
     try {
@@ -591,6 +615,12 @@ TEST_CASE("ns.spinning_wall_scene_errors") {
   CHECK(problems("spin_up.toml", {"boundary.y_hi.type=free_slip"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
   CHECK(problems("dam_break.toml", {"boundary.y_lo.omega=1.0"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
   CHECK(problems("annulus.toml", {"boundary.x_lo.omega=1.0"}).find("for the ns model so far") != std::string::npos);
+  CHECK(problems("rotating_disk.toml", {"ns.solid_omegas=[1.0,2.0]"}).find("needs one spin per box of ns.solid_boxes (1)") != std::string::npos);
+  CHECK(problems("rotating_disk.toml", {"ns.solid_omegas=[2.0]"}).find("replaces ns.solid_omega") != std::string::npos);
+  CHECK(problems("rotating_disk.toml", {"ns.solid_omega=0", "ns.solid_boxes=[0.0,0.005,0.1,0.0075,0.05,0.005,0.1,0.01]",
+                                        "ns.solid_omegas=[1.0,0.0]"})
+            .find("overlap with different spins") != std::string::npos);
+  CHECK(problems("dam_break.toml", {"ns.solid_boxes=[0.1,0.0,0.2,0.1]", "ns.solid_omegas=[1.0]"}).find("a spinning solid needs") != std::string::npos);
 }
 
 TEST_CASE("ns.enclosed_rotating_disk_torque") {
