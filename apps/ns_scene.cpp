@@ -68,6 +68,11 @@ Schema ns_schema() {
                 "from r = 0, disks), cells whose centres lie inside any box are solid")
       .length(0, 96);
   s.real("ns.solid_omega", 0.0, "rad/s", "the solids' spin about the axis (axisymmetric with ns.swirl: u_theta = omega r inside them)");
+  s.real_array("ns.solid_cylinders", "[]", "m",
+               "Cartesian grids: solid cylinders at rest, [cx, cy, R, ...] in 2-D (discs of the plane), [cx, cy, R, z0, z1, ...] "
+               "in 3-D (axis along z from z0 to z1); cells whose centres lie inside are solid (on an axisymmetric grid a "
+               "cylinder about the axis is a box of ns.solid_boxes from r = 0)")
+      .length(0, 80);
   s.real_array("ns.solid_omegas", "[]", "rad/s",
                "one spin per box of ns.solid_boxes, in their order, in place of ns.solid_omega (a shaft and its disks turning, "
                "a stator ring at rest: 0); boxes that overlap must share their spin")
@@ -222,11 +227,20 @@ class NsModel final : public Model {
     const auto b = scene.get_real_array("ns.solid_boxes");
     const double omega = scene.get_real("ns.solid_omega");
     const auto omegas = scene.get_real_array("ns.solid_omegas");
+    const auto cyl = scene.get_real_array("ns.solid_cylinders");
+    const int cyl_per = grid_.dim == 3 ? 5 : 3;
+    if (!cyl.empty() && grid_.axisymmetric())
+      scene.error("ns.solid_cylinders", "for Cartesian grids: on an axisymmetric grid a cylinder about the axis is a box of ns.solid_boxes from r = 0");
+    if (cyl.size() % std::size_t(cyl_per) != 0)
+      scene.error("ns.solid_cylinders", "needs " + std::to_string(cyl_per) + " numbers per cylinder (" +
+                                            (grid_.dim == 3 ? "cx, cy, R, z0, z1" : "cx, cy, R") + ")");
+    for (std::size_t q = 2; q < cyl.size(); q += std::size_t(cyl_per))
+      if (!(cyl[q] > 0)) scene.error("ns.solid_cylinders", "a cylinder's radius must be positive");
     if (b.empty()) {
-      if (omega != 0.0) scene.error("ns.solid_omega", "there are no solids (ns.solid_boxes) to spin");
-      if (!omegas.empty()) scene.error("ns.solid_omegas", "there are no solids (ns.solid_boxes) to spin");
+      if (omega != 0.0) scene.error("ns.solid_omega", "there are no solid boxes (ns.solid_boxes) to spin");
+      if (!omegas.empty()) scene.error("ns.solid_omegas", "there are no solid boxes (ns.solid_boxes) to spin");
       scene.throw_if_errors();
-      return;
+      if (cyl.empty()) return;
     }
     const int dim = grid_.dim, per = 2 * dim;
     if (b.size() % std::size_t(per) != 0) scene.error("ns.solid_boxes", "needs " + std::to_string(per) + " numbers per box (its lower then upper corner)");
@@ -270,14 +284,30 @@ class NsModel final : public Model {
             solid_box_[id] = box;
             solid_spin_[id] = spin[std::size_t(box)];
           }
-    if (count == 0) scene.error("ns.solid_boxes", "holds no cell centre");
-    if (count == grid_.cells()) scene.error("ns.solid_boxes", "fills the whole domain");
+    if (count == 0 && !b.empty()) scene.error("ns.solid_boxes", "holds no cell centre");
+    // Cylinders (at rest: a Cartesian grid has no swirl).
+    std::size_t in_cylinders = 0;
+    for (std::size_t q = 0; q + std::size_t(cyl_per) <= cyl.size(); q += std::size_t(cyl_per))
+      for (int k = 0; k < grid_.n[2]; ++k)
+        for (int j = 0; j < grid_.n[1]; ++j)
+          for (int i = 0; i < grid_.n[0]; ++i) {
+            const double dx = grid_.centre(0, i) - cyl[q], dy = grid_.centre(1, j) - cyl[q + 1], R = cyl[q + 2];
+            bool in = dx * dx + dy * dy < R * R;
+            if (dim == 3) in = in && grid_.centre(2, k) > cyl[q + 3] && grid_.centre(2, k) < cyl[q + 4];
+            if (!in) continue;
+            const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
+            if (!solid_[id]) ++count;
+            ++in_cylinders;
+            solid_[id] = 1;
+          }
+    if (!cyl.empty() && in_cylinders == 0) scene.error("ns.solid_cylinders", "hold no cell centre");
+    if (count == grid_.cells()) scene.error(b.empty() ? "ns.solid_cylinders" : "ns.solid_boxes", "fills the whole domain");
     scene.throw_if_errors();
     // The fluid must be one connected region: a pocket the solids close off has a pressure that
     // nothing determines (the projection's matrix is singular there).
     const std::size_t pockets = fluid_regions();
     if (pockets > 1)
-      scene.error("ns.solid_boxes", "the solids cut the fluid into " + std::to_string(pockets) +
+      scene.error(b.empty() ? "ns.solid_cylinders" : "ns.solid_boxes", "the solids cut the fluid into " + std::to_string(pockets) +
                                         " separate regions; on this grid they must leave it connected");
     scene.throw_if_errors();
     // A spinning solid drives the flow like a moving wall: its fastest point sets the velocity scale.

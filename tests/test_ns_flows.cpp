@@ -188,6 +188,95 @@ TEST_CASE("ns.still_pool_around_solids") {
   CHECK(solid == 6 * 26 + 7 * 3);
 }
 
+TEST_CASE("ns.solid_cylinder_through_the_surface_of_a_pool") {
+  // A cylinder (a disc of the plane, R = 0.04 m at (0.1, 0.1): the surface crosses its middle) in
+  // the 32 x 32 pool: exactly the cells whose centres lie inside it are solid and hold no liquid,
+  // and the pool stays at rest to round-off (asserted 1e-12 m/s).
+  const Run r = run_scene_file("dam_break.toml",
+                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
+                                "ns.rho=1700", "ns.mu=0.02", "ns.solid_cylinders=[0.1,0.1,0.04]", "time.max_steps=300",
+                                "time.t_end=100", "output.interval=0"},
+                               "pool_cylinder");
+  REQUIRE(r.outcome.code == exit_ok);
+  MESSAGE("max |u| after 300 steps: " << r.results.at("max_speed") << " m/s");
+  CHECK(r.results.at("max_speed") < 1e-12);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  const Snapshot c = read_snapshot((r.dir / "checkpoint.h5").string());
+  const std::vector<double>& a = c.fields.at("alpha").values;
+  const double h = 0.2 / 32;
+  int inside = 0, empty = 0;
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i) {
+      const double dx = (i + 0.5) * h - 0.1, dy = (j + 0.5) * h - 0.1;
+      if (dx * dx + dy * dy < 0.04 * 0.04) {
+        ++inside;
+        if (a[std::size_t(j * 32 + i)] == 0.0) ++empty;
+      }
+    }
+  CHECK(inside > 100);  // pi R^2 / h^2 = 129
+  CHECK(empty == inside);
+  // In 3-D the cylinder runs along z between z0 and z1: a post standing on the floor of a box.
+  // At cfl 0.1: a 3-D pool at 1000:1 is unstable at cfl 0.4 with or without the post (max|u| from
+  // 5e-10 to 4e-2 m/s between steps 100 and 400; docs/ns.md, known limits); at 0.1 it is 7e-14
+  // m/s after 50 steps.
+  const std::string box3 = R"(
+[scene]
+model = "ns"
+[grid]
+geometry = "cartesian3"
+n = [12, 12, 8]
+lo = [0.0, 0.0, 0.0]
+hi = [0.12, 0.12, 0.08]
+[boundary.x_lo]
+type = "no_slip"
+[boundary.x_hi]
+type = "no_slip"
+[boundary.y_lo]
+type = "no_slip"
+[boundary.y_hi]
+type = "no_slip"
+[boundary.z_lo]
+type = "no_slip"
+[boundary.z_hi]
+type = "no_slip"
+[ns]
+two_fluid = true
+rho = 1000.0
+mu = 0.01
+gravity = [0.0, 0.0, -9.81]
+liquid_lo = [0.0, 0.0, 0.0]
+liquid_hi = [0.12, 0.12, 0.04]
+solid_cylinders = [0.06, 0.06, 0.025, 0.0, 0.06]
+[time]
+t_end = 1.0
+max_steps = 50
+cfl = 0.1
+[output]
+interval = 0.0
+)";
+  const auto dir3 = test::scratch_dir("cylinder3d");
+  const test::Ran r3 = test::run_text(box3, {}, dir3.string());
+  REQUIRE(r3.outcome.code == exit_ok);
+  MESSAGE("3-D: max |u| after 50 steps " << r3.results.at("max_speed") << " m/s");
+  CHECK(r3.results.at("max_speed") < 1e-12);
+  const Snapshot c3 = read_snapshot((dir3 / "checkpoint.h5").string());
+  const std::vector<double>& a3 = c3.fields.at("alpha").values;  // (nz, ny, nx), x fastest
+  int post = 0;
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 12; ++j)
+      for (int i = 0; i < 12; ++i) {
+        const double dx = (i + 0.5) * 0.01 - 0.06, dy = (j + 0.5) * 0.01 - 0.06, z = (k + 0.5) * 0.01;
+        const double av = a3[std::size_t((k * 12 + j) * 12 + i)];
+        if (dx * dx + dy * dy < 0.025 * 0.025 && z < 0.06) {
+          ++post;
+          CHECK(av == 0.0);
+        } else {
+          CHECK(std::fabs(av - (z < 0.04 ? 1.0 : 0.0)) < 1e-12);
+        }
+      }
+  CHECK(post == 16 * 6);  // 16 cells of the disc, 6 layers below z1
+}
+
 TEST_CASE("ns.viscous_explicit_fails_implicit_survives") {
   // Taylor-Green at 128^2 with nu = 0.1: the explicit viscous limit is dt = 3.0e-3 s. At three
   // times that the explicit scheme must blow up (detected, the field named); Crank-Nicolson at
@@ -621,6 +710,9 @@ TEST_CASE("ns.spinning_wall_scene_errors") {
                                         "ns.solid_omegas=[1.0,0.0]"})
             .find("overlap with different spins") != std::string::npos);
   CHECK(problems("dam_break.toml", {"ns.solid_boxes=[0.1,0.0,0.2,0.1]", "ns.solid_omegas=[1.0]"}).find("a spinning solid needs") != std::string::npos);
+  CHECK(problems("dam_break.toml", {"ns.solid_cylinders=[0.1,0.1]"}).find("3 numbers per cylinder") != std::string::npos);
+  CHECK(problems("dam_break.toml", {"ns.solid_cylinders=[0.1,0.1,-0.01]"}).find("radius must be positive") != std::string::npos);
+  CHECK(problems("rotating_disk.toml", {"ns.solid_cylinders=[0.0,0.0,0.01]"}).find("for Cartesian grids") != std::string::npos);
 }
 
 TEST_CASE("ns.enclosed_rotating_disk_torque") {
