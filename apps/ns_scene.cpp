@@ -76,7 +76,7 @@ Schema ns_schema() {
   s.real_array("ns.solid_omegas", "[]", "rad/s",
                "one spin per box of ns.solid_boxes, in their order, in place of ns.solid_omega (a shaft and its disks turning, "
                "a stator ring at rest: 0); boxes that overlap must share their spin")
-      .length(0, 16);
+      .length(0, 24);
   s.real("ns.surface_interval", 0.0, "s",
          "two fluids on 2-D and axisymmetric grids: simulated time between rows of surface_height.csv, the height of the "
          "free surface (where alpha = 1/2) over each column; 0: none (free_surface.csv, with the liquid volume and each "
@@ -234,8 +234,11 @@ class NsModel final : public Model {
     if (cyl.size() % std::size_t(cyl_per) != 0)
       scene.error("ns.solid_cylinders", "needs " + std::to_string(cyl_per) + " numbers per cylinder (" +
                                             (grid_.dim == 3 ? "cx, cy, R, z0, z1" : "cx, cy, R") + ")");
-    for (std::size_t q = 2; q < cyl.size(); q += std::size_t(cyl_per))
+    for (std::size_t q = 2; q < cyl.size(); q += std::size_t(cyl_per)) {
       if (!(cyl[q] > 0)) scene.error("ns.solid_cylinders", "a cylinder's radius must be positive");
+      if (cyl_per == 5 && q + 2 < cyl.size() && !(cyl[q + 1] < cyl[q + 2]))
+        scene.error("ns.solid_cylinders", "a cylinder's z0 must lie below its z1");
+    }
     if (b.empty()) {
       if (omega != 0.0) scene.error("ns.solid_omega", "there are no solid boxes (ns.solid_boxes) to spin");
       if (!omegas.empty()) scene.error("ns.solid_omegas", "there are no solid boxes (ns.solid_boxes) to spin");
@@ -261,6 +264,7 @@ class NsModel final : public Model {
     box_spin_ = spin;
     std::size_t count = 0;
     bool overlap_reported = false;
+    std::vector<std::size_t> per_box(boxes, 0);
     for (std::size_t q = 0; q + std::size_t(per) <= b.size(); q += std::size_t(per))
       for (int k = 0; k < grid_.n[2]; ++k)
         for (int j = 0; j < grid_.n[1]; ++j)
@@ -274,6 +278,7 @@ class NsModel final : public Model {
             const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
             if (!in) continue;
             const int box = int(q / std::size_t(per));
+            ++per_box[std::size_t(box)];
             if (!solid_[id]) ++count;
             else if (spin[std::size_t(solid_box_[id])] != spin[std::size_t(box)] && !overlap_reported) {
               scene.error("ns.solid_omegas", "boxes " + std::to_string(solid_box_[id]) + " and " + std::to_string(box) +
@@ -284,10 +289,11 @@ class NsModel final : public Model {
             solid_box_[id] = box;
             solid_spin_[id] = spin[std::size_t(box)];
           }
-    if (count == 0 && !b.empty()) scene.error("ns.solid_boxes", "holds no cell centre");
+    for (std::size_t q = 0; q < boxes; ++q)
+      if (per_box[q] == 0) scene.error("ns.solid_boxes", "box " + std::to_string(q) + " holds no cell centre (thinner than a cell?)");
     // Cylinders (at rest: a Cartesian grid has no swirl).
-    std::size_t in_cylinders = 0;
-    for (std::size_t q = 0; q + std::size_t(cyl_per) <= cyl.size(); q += std::size_t(cyl_per))
+    for (std::size_t q = 0; q + std::size_t(cyl_per) <= cyl.size(); q += std::size_t(cyl_per)) {
+      std::size_t in_cylinder = 0;
       for (int k = 0; k < grid_.n[2]; ++k)
         for (int j = 0; j < grid_.n[1]; ++j)
           for (int i = 0; i < grid_.n[0]; ++i) {
@@ -297,10 +303,12 @@ class NsModel final : public Model {
             if (!in) continue;
             const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
             if (!solid_[id]) ++count;
-            ++in_cylinders;
+            ++in_cylinder;
             solid_[id] = 1;
           }
-    if (!cyl.empty() && in_cylinders == 0) scene.error("ns.solid_cylinders", "hold no cell centre");
+      if (in_cylinder == 0)
+        scene.error("ns.solid_cylinders", "cylinder " + std::to_string(q / std::size_t(cyl_per)) + " holds no cell centre");
+    }
     if (count == grid_.cells()) scene.error(b.empty() ? "ns.solid_cylinders" : "ns.solid_boxes", "fills the whole domain");
     scene.throw_if_errors();
     // The fluid must be one connected region: a pocket the solids close off has a pressure that
@@ -419,6 +427,10 @@ class NsModel final : public Model {
   }
   void commit() override {
     work_ += dt_ * power_n_;
+    if (candidate_energy_) {
+      const Energy& e = *candidate_energy_;
+      min_budget_ = std::min(min_budget_, e.ke_liquid + e.ke_air + e.potential - work_);
+    }
     ns_->commit();
     ++steps_;
     if (opt_.swirl) torque_.push_back({t_next_, torques()});
@@ -429,12 +441,13 @@ class NsModel final : public Model {
   double reference_scale(const std::string& f) const override { return f == "alpha" ? 1.0 : U_ref_; }
 
   // Two fluids in a closed box under gravity gain energy only from the work W its spinning walls
-  // and solids do (their torques times their spin; none in a box at rest), and viscosity
-  // dissipates: a candidate whose kinetic plus potential energy exceeds the initial plus W by
-  // more than 2 % of the initial potential energy and of W (what the VOF's smearing of the
-  // interface and W's one-sided sum over the step can add is far less: docs/ns.md) is a step past
-  // the scheme's stability limit. Without this check the 80 x 30 dam break at time.cfl = 0.4 ran
-  // to its end with 4 times the energy it started with.
+  // and solids do (their torques times their spin), and viscosity dissipates: E - W can only
+  // fall. Unforced (W = 0), a candidate whose kinetic plus potential energy exceeds the initial
+  // by more than 2 % of the initial potential energy (what the VOF's smearing of the interface
+  // can add is far less: docs/ns.md) is a step past the scheme's stability limit; without this
+  // check the 80 x 30 dam break at time.cfl = 0.4 ran to its end with 4 times the energy it
+  // started with. Driven, E - W must not rise more than that above the lowest it has been (so the
+  // check does not weaken as the work, half of it dissipated, piles up).
   std::string candidate_problem() const override {
     if (!closed_ || !have_energy0_) return {};
     const auto mon = ns_->monitored();
@@ -443,28 +456,29 @@ class NsModel final : public Model {
     const Energy e = energy(vel, mon.back().second);
     candidate_energy_ = e;  // the state commit() makes current: record_surface reuses it
     const double work = work_ + dt_ * power_n_;
-    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * (std::fabs(potential0_) + std::fabs(work));
-    if (!(total - energy0_ - work <= allowed)) {
-      char buf[400];
-      if (work != 0.0)
-        std::snprintf(buf, sizeof buf,
-                      "the energy of the closed flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air) while its "
-                      "spinning walls and solids did %.4g of work: more than the allowed 2 %% of the initial potential energy and of "
-                      "that work; viscosity only dissipates, so the step is past the scheme's limit (lower time.cfl)",
-                      total, energy0_, e.ke_liquid, e.ke_air, work);
-      else
-        std::snprintf(buf, sizeof buf,
-                      "the energy of the closed, unforced flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air): "
-                      "more than the allowed 2 %% of the initial potential energy; viscosity only dissipates, so the step is past "
-                      "the scheme's limit (lower time.cfl)", total, energy0_, e.ke_liquid, e.ke_air);
-      return buf;
-    }
-    return {};
+    const double total = e.ke_liquid + e.ke_air + e.potential, allowed = 0.02 * std::fabs(potential0_);
+    const bool driven = wall_speed_ > 0.0;  // spinning walls or solids (sliding ones leave the box unchecked)
+    if (driven ? total - work - min_budget_ <= allowed : total - energy0_ <= allowed) return {};
+    char buf[480];
+    if (driven)
+      std::snprintf(buf, sizeof buf,
+                    "the energy of the closed flow less the work its spinning walls and solids did, %.4g (kinetic %.3g in the "
+                    "liquid, %.3g in the air; work %.4g), rose above the lowest it had been, %.4g, by more than the allowed 2 %% of "
+                    "the initial potential energy; walls give energy only as that work and viscosity only dissipates, so the step "
+                    "is past the scheme's limit (lower time.cfl)",
+                    total - work, e.ke_liquid, e.ke_air, work, min_budget_);
+    else
+      std::snprintf(buf, sizeof buf,
+                    "the energy of the closed, unforced flow grew to %.4g from %.4g (kinetic %.3g in the liquid, %.3g in the air): "
+                    "more than the allowed 2 %% of the initial potential energy; viscosity only dissipates, so the step is past "
+                    "the scheme's limit (lower time.cfl)", total, energy0_, e.ke_liquid, e.ke_air);
+    return buf;
   }
-  std::map<std::string, double> checkpoint_reals() const override { return {{"wall_work", work_}}; }
+  std::map<std::string, double> checkpoint_reals() const override { return {{"wall_work", work_}, {"min_budget", min_budget_}}; }
   void restore_reals(const std::map<std::string, double>& r) override {
-    const auto it = r.find("wall_work");
-    work_ = it == r.end() ? 0.0 : it->second;
+    const auto w = r.find("wall_work"), m = r.find("min_budget");
+    work_ = w == r.end() ? 0.0 : w->second;
+    min_budget_ = m == r.end() ? energy0_ : m->second;
   }
 
   bool finished(std::string& why) const override {
@@ -682,7 +696,7 @@ class NsModel final : public Model {
           if (sc && sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i]) return 0.0;  // as energy() counts: fluid only
           return mixture::property(box_overlap(g, b.lo, b.hi, i, j, k), rl, ra) * geopotential(g, gr, i, j, k) * g.cell_volume(i, j, k);
         });
-    energy0_ = potential0_ = pe;
+    energy0_ = potential0_ = min_budget_ = pe;
     have_energy0_ = true;
   }
 
@@ -695,7 +709,7 @@ class NsModel final : public Model {
     const Energy e = known ? *known : energy(ns_->velocity(), "alpha");
     SurfaceRow row{t, liquid_volume(), e.ke_liquid, e.ke_air, e.potential, g.dim == 2 ? surface_height(0) : 0.0};
     if (!have_energy0_) {
-      energy0_ = e.ke_liquid + e.ke_air + e.potential;
+      energy0_ = min_budget_ = e.ke_liquid + e.ke_air + e.potential;
       potential0_ = e.potential;
       have_energy0_ = true;
     }
@@ -1054,6 +1068,7 @@ class NsModel final : public Model {
   bool closed_ = false;  // no inflow, outflow or wall sliding in the plane: the energy's budget is known
   bool sliding_wall_ = false;
   double work_ = 0.0;     // [J] the work spinning walls and solids did on the fluid so far
+  double min_budget_ = 1e300;  // [J] the lowest E - W of the committed states
   double power_n_ = 0.0;  // [W] their power at the start of the step being taken
   double dt_ = 0.0;
   std::vector<unsigned char> solid_;   // solid cells (empty: none)

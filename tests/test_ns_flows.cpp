@@ -204,21 +204,26 @@ TEST_CASE("ns.solid_cylinder_through_the_surface_of_a_pool") {
   const Snapshot c = read_snapshot((r.dir / "checkpoint.h5").string());
   const std::vector<double>& a = c.fields.at("alpha").values;
   const double h = 0.2 / 32;
-  int inside = 0, empty = 0;
+  int inside = 0, empty = 0, wrong = 0;
   for (int j = 0; j < 32; ++j)
     for (int i = 0; i < 32; ++i) {
-      const double dx = (i + 0.5) * h - 0.1, dy = (j + 0.5) * h - 0.1;
+      const double dx = (i + 0.5) * h - 0.1, dy = (j + 0.5) * h - 0.1, y = (j + 0.5) * h;
+      const double av = a[std::size_t(j * 32 + i)];
       if (dx * dx + dy * dy < 0.04 * 0.04) {
         ++inside;
-        if (a[std::size_t(j * 32 + i)] == 0.0) ++empty;
+        if (av == 0.0) ++empty;
+      } else if (std::fabs(av - (y < 0.1 ? 1.0 : 0.0)) > 1e-12) {
+        ++wrong;  // a fluid cell whose liquid the mask took (a mask too large) or moved
       }
     }
-  CHECK(inside > 100);  // pi R^2 / h^2 = 129
+  CHECK(inside == 124);  // the centres within R of (0.1, 0.1); pi R^2 / h^2 = 129
   CHECK(empty == inside);
+  CHECK(wrong == 0);
   // In 3-D the cylinder runs along z between z0 and z1: a post standing on the floor of a box.
-  // At cfl 0.1: a 3-D pool at 1000:1 is unstable at cfl 0.4 with or without the post (max|u| from
-  // 5e-10 to 4e-2 m/s between steps 100 and 400; docs/ns.md, known limits); at 0.1 it is 7e-14
-  // m/s after 50 steps.
+  // At cfl 0.1 and for 50 steps only: a 3-D pool at 1000:1 is unstable at cfl 0.4 with or
+  // without the post (max|u| from 5e-10 to 4e-2 m/s between steps 100 and 400) and still grows
+  // slowly at 0.1 (7e-14 m/s after 50 steps, 1.1e-12 after 400; docs/ns.md, known limits). This
+  // checks the post's mask and that it adds nothing at rest, not the 3-D pool's stability.
   const std::string box3 = R"(
 [scene]
 model = "ns"
@@ -459,11 +464,51 @@ TEST_CASE("ns.dam_break_at_ten_thousand_to_one") {
   CHECK(rise < 0.005);
   CHECK(std::fabs(ok.results.at("liquid_volume_change_relative")) < 1e-12);
   CHECK(ok.results.at("front_position") / 0.05715 == test::near(5.0).epsilon(0.03));
-  CHECK(rows.back().at("kinetic_energy_air_per_m") < 1e-3 * rows.back().at("kinetic_energy_liquid_per_m"));
+  // The air's share: 9.5e-5 at 1e4:1, 9.4e-4 at 1000:1 (so a ratio that did not take would fail).
+  CHECK(rows.back().at("kinetic_energy_air_per_m") < 3e-4 * rows.back().at("kinetic_energy_liquid_per_m"));
+  const auto h = read_csv_rows(ok.dir / "height.csv");
+  CHECK(h.back().at("H_over_a") == test::near(0.741).epsilon(0.02));
   const Run fast = run_scene_file("dam_break.toml", with("0.2"), "dam_1e4_fast");
   MESSAGE(fast.outcome.message);
   CHECK(fast.outcome.code == exit_blowup);
   CHECK(fast.outcome.message.find("energy of the closed, unforced flow grew") != std::string::npos);
+}
+
+TEST_CASE("ns.dam_break_around_a_pillar") {
+  // The 80 x 30 dam break with a pillar in the surge's way (x in [0.15, 0.17] m, up to 0.03 m):
+  // the interface runs into a solid and over it, and the VOF beside the solid reads the fluid cell
+  // in its place. At cfl 0.1 (at the scene's 0.2 the impact is past the step limit: the energy
+  // check stops it at t = 0.178 s): liquid conserved to round-off, alpha in [0, 1], the pillar's
+  // cells empty, the energy never 0.3 % above the start (measured 0.12 %), and some liquid over
+  // the pillar by T = 3.6 (measured 0.36 % of it).
+  const Run r = run_scene_file("dam_break.toml",
+                               {"grid.n=[80,30]", "output.interval=0", "time.cfl=0.1", "ns.solid_boxes=[0.15,0.0,0.17,0.03]"},
+                               "dam_pillar");
+  REQUIRE(r.outcome.code == exit_ok);
+  const double rise = energy_rise(read_csv_rows(r.dir / "free_surface.csv"));
+  MESSAGE("pillar: energy rise " << rise);
+  CHECK(std::fabs(r.results.at("liquid_volume_change_relative")) < 1e-12);
+  CHECK(r.results.at("alpha_min") > -1e-12);
+  CHECK(r.results.at("alpha_max") < 1 + 1e-12);
+  CHECK(rise < 0.003);
+  const Snapshot c = read_snapshot((r.dir / "checkpoint.h5").string());
+  const std::vector<double>& a = c.fields.at("alpha").values;
+  const double hx = 0.4572 / 80, hy = 0.17145 / 30;
+  int pillar = 0;
+  double beyond = 0.0, all = 0.0;
+  for (int j = 0; j < 30; ++j)
+    for (int i = 0; i < 80; ++i) {
+      const double x = (i + 0.5) * hx, y = (j + 0.5) * hy, av = a[std::size_t(j * 80 + i)];
+      all += av;
+      if (x > 0.17) beyond += av;
+      if (x > 0.15 && x < 0.17 && y < 0.03) {
+        ++pillar;
+        CHECK(av == 0.0);
+      }
+    }
+  CHECK(pillar == 4 * 5);
+  MESSAGE("liquid beyond the pillar: " << beyond / all);
+  CHECK(beyond > 1e-3 * all);
 }
 
 TEST_CASE("ns.dam_break_past_the_time_step_limit") {
@@ -499,17 +544,19 @@ TEST_CASE("ns.energy_check_keeps_its_baseline_across_a_restart") {
 
 TEST_CASE("ns.spin_up_past_the_time_step_limit_keeps_its_budget_across_a_restart") {
   // The spin-up on 32 x 80 at cfl 0.8, past the two-fluid step limit: the energy of the closed
-  // container outgrows the work its spinning walls did (measured: stopped at t = 0.47 s, step
-  // 808, with 7.2e-3 J against 3.9e-3 J plus 3.2e-3 J of work), exit 3 with the budget in the
-  // message. Stopped 2 steps before and resumed, the run stops at the same step: the work done so
-  // far travels in the checkpoint (a resumed run that counted from zero would stop at once).
+  // container less the work its spinning walls did, which can only fall, rises above its lowest
+  // (measured: stopped at t = 0.473 s, step 797, E - W = 2.163e-3 J against its lowest 2.042e-3 J,
+  // the allowance 7.7e-5 J), exit 3 with the budget in the message. Stopped 2 steps before and
+  // resumed, the run stops at the same step: the work travels in the checkpoint (a resumed run
+  // that counted the work from zero stops at once: seen to fail). The lowest E - W travels too,
+  // but this run cannot tell: its last step alone rises past the allowance.
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/spin_up.toml";
   const std::vector<std::string> sets = {"grid.n=[32,80]", "time.cfl=0.8", "time.t_end=0.6", "output.interval=0"};
   const auto dir = test::scratch_dir("spin_budget");
   const test::Ran full = test::run_file(file, sets, (dir / "full").string());
   MESSAGE(full.outcome.message);
   REQUIRE(full.outcome.code == exit_blowup);
-  CHECK(full.outcome.message.find("while its spinning walls and solids did") != std::string::npos);
+  CHECK(full.outcome.message.find("less the work its spinning walls and solids did") != std::string::npos);
   REQUIRE(full.outcome.step > 100);
   auto first = sets;
   first.push_back("time.max_steps=" + std::to_string(full.outcome.step - 2));
@@ -582,7 +629,7 @@ TEST_CASE("ns.spin_up_to_a_paraboloid") {
   // scenes/spin_up.toml on its coarsest grid (16 x 40, h = 1.25 mm) at cfl 0.4, to t = 2 s: the
   // container turning at 20 rad/s has spun the liquid up to solid-body rotation (measured 6.1e-4
   // of Omega R) and its surface to the paraboloid, rise Omega^2 R^2 / (2 g) = 8.15 mm, to 2.6e-5 m
-  // at worst and 8.0e-6 m on average over the disk (a flat surface would be 2 mm off). Solid-body
+  // at worst and 8.3e-6 m on average over the disk (a flat surface would be 2 mm off). Solid-body
   // rotation pulls on no wall: the wall's torque is 2.2e-7 N m against the 6.3e-4 N m of
   // mu Omega (2 pi R H) R (it was -7e-4 N m on 32 x 80 while tau_r_theta missed -mu u_theta / r).
   const Run r = run_scene_file("spin_up.toml", {"grid.n=[16,40]", "time.cfl=0.4", "time.t_end=2", "output.interval=0"}, "spin_up");
@@ -620,7 +667,7 @@ TEST_CASE("ns.spin_up_around_a_shaft") {
   // interface meets a spinning solid, as in the mill. The surface over the annulus is the same
   // paraboloid (z0 from the annulus' liquid); measured errors 2.4e-5 m (max), 7.9e-6 m (mean) and
   // solid-body rotation to 3.5e-4 on 16 x 40 at t = 2 s, as without the shaft; the shaft's torque
-  // 9.6e-9 N m, 1e-5 of mu Omega (2 pi r_s H) r_s. With the shaft at
+  // 9.6e-9 N m, 1e-3 of mu Omega (2 pi r_s H) r_s (H the liquid's depth). With the shaft at
   // rest the liquid cannot turn as a whole and the surface is no paraboloid: no result.
   const std::vector<std::string> sets = {"grid.n=[16,40]", "time.cfl=0.4", "time.t_end=2", "output.interval=0",
                                          "ns.solid_boxes=[0.0,0.0,0.0025,0.05]", "ns.solid_omega=20"};
@@ -681,9 +728,9 @@ TEST_CASE("ns.each_solid_spins_at_its_own_omega") {
   MESSAGE("disk " << T0 << ", ring " << T1 << ", housing " << walls << " N m; disk alone " << alone.results.at("torque_solids"));
   CHECK(T0 < alone.results.at("torque_solids"));  // more negative: the ring's narrow gap
   CHECK(T1 > 0.0);
-  CHECK(r.results.at("torque_solids") == test::near(T0 + T1).epsilon(1e-12));
+  CHECK(r.results.at("torque_solids") == test::near(T0 + T1).epsilon(1e-12));  // bookkeeping: the boxes sum to the total
   CHECK(std::fabs(T0 + T1 + walls) < 1e-4 * std::fabs(T0));
-  CHECK(r.results.at("power_solids") == test::near(-1.0 * T0).epsilon(1e-12));
+  CHECK(r.results.at("power_solids") == test::near(-1.0 * T0).epsilon(1e-12));  // bookkeeping: the ring at rest does no work
   const auto rows = read_csv_rows(r.dir / "torque.csv");
   CHECK(rows.back().at("torque_solid_1") == test::near(T1).epsilon(1e-8));  // (10 digits in the file)
 }
@@ -713,6 +760,11 @@ TEST_CASE("ns.spinning_wall_scene_errors") {
   CHECK(problems("dam_break.toml", {"ns.solid_cylinders=[0.1,0.1]"}).find("3 numbers per cylinder") != std::string::npos);
   CHECK(problems("dam_break.toml", {"ns.solid_cylinders=[0.1,0.1,-0.01]"}).find("radius must be positive") != std::string::npos);
   CHECK(problems("rotating_disk.toml", {"ns.solid_cylinders=[0.0,0.0,0.01]"}).find("for Cartesian grids") != std::string::npos);
+  // A stator ring thinner than a cell would vanish, its torque a silent 0: refused.
+  CHECK(problems("rotating_disk.toml", {"ns.solid_omega=0", "ns.solid_boxes=[0.0,0.005,0.1,0.0075,0.05,0.0101,0.1,0.0102]",
+                                        "ns.solid_omegas=[1.0,0.0]"})
+            .find("box 1 holds no cell centre") != std::string::npos);
+  CHECK(problems("dam_break.toml", {"ns.solid_cylinders=[0.1,0.1,0.01,0.3,0.3,0.0001]"}).find("cylinder 1 holds no cell centre") != std::string::npos);
 }
 
 TEST_CASE("ns.enclosed_rotating_disk_torque") {
