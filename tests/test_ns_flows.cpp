@@ -220,10 +220,11 @@ TEST_CASE("ns.solid_cylinder_through_the_surface_of_a_pool") {
   CHECK(empty == inside);
   CHECK(wrong == 0);
   // In 3-D the cylinder runs along z between z0 and z1: a post standing on the floor of a box.
-  // At cfl 0.1 and for 50 steps only: a 3-D pool at 1000:1 is unstable at cfl 0.4 with or
-  // without the post (max|u| from 5e-10 to 4e-2 m/s between steps 100 and 400) and still grows
-  // slowly at 0.1 (7e-14 m/s after 50 steps, 1.1e-12 after 400; docs/ns.md, known limits). This
-  // checks the post's mask and that it adds nothing at rest, not the 3-D pool's stability.
+  // At cfl 0.1 and for 50 steps only: a pool this coarse (h = L/12) at 1000:1 is unstable at cfl
+  // 0.4 with or without the post, in 2-D as in 3-D (max|u| from 5e-10 to 4e-2 m/s between steps
+  // 100 and 400), and still grows slowly at 0.1 (7e-14 m/s after 50 steps, 1.1e-12 after 400;
+  // docs/ns.md, known limits: the recomputed cell acceleration). This checks the post's mask and
+  // that it adds nothing at rest, not the pool's stability.
   const std::string box3 = R"(
 [scene]
 model = "ns"
