@@ -275,7 +275,7 @@ class NsModel final : public Model {
               const double x = grid_.centre(d, c[d]);
               in = in && x > b[q + std::size_t(d)] && x < b[q + std::size_t(dim + d)];
             }
-            const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
+            const std::size_t id = grid_.cell_index(i, j, k);
             if (!in) continue;
             const int box = int(q / std::size_t(per));
             ++per_box[std::size_t(box)];
@@ -301,7 +301,7 @@ class NsModel final : public Model {
             bool in = dx * dx + dy * dy < R * R;
             if (dim == 3) in = in && grid_.centre(2, k) > cyl[q + 3] && grid_.centre(2, k) < cyl[q + 4];
             if (!in) continue;
-            const std::size_t id = (std::size_t(k) * grid_.n[1] + j) * grid_.n[0] + i;
+            const std::size_t id = grid_.cell_index(i, j, k);
             if (!solid_[id]) ++count;
             ++in_cylinder;
             solid_[id] = 1;
@@ -321,8 +321,8 @@ class NsModel final : public Model {
     // A spinning solid drives the flow like a moving wall: its fastest point sets the velocity scale.
     for (int j = 0; j < grid_.n[1]; ++j)
       for (int i = 0; i < grid_.n[0]; ++i)
-        if (solid_[std::size_t(j) * grid_.n[0] + i])
-          wall_speed_ = std::max(wall_speed_, std::fabs(solid_spin_[std::size_t(j) * grid_.n[0] + i]) * grid_.face(0, i + 1));
+        if (solid_[grid_.cell_index(i, j, 0)])
+          wall_speed_ = std::max(wall_speed_, std::fabs(solid_spin_[grid_.cell_index(i, j, 0)]) * grid_.face(0, i + 1));
   }
 
   std::string name() const override { return "ns"; }
@@ -358,7 +358,7 @@ class NsModel final : public Model {
       const LiquidBox b = liquid_box();
       const unsigned char* sc = solid_.empty() ? nullptr : solid_.data();
       parallel_for("ns_initial_alpha", cell_box(g.n), [=](int i, int j, int k) {
-        a(i, j, k) = sc && sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : box_overlap(g, b.lo, b.hi, i, j, k);
+        a(i, j, k) = sc && sc[g.cell_index(i, j, k)] ? 0.0 : box_overlap(g, b.lo, b.hi, i, j, k);
       });
       liquid0_ = liquid_volume();
       if (g.dim == 2 && !g.axisymmetric()) {
@@ -693,7 +693,7 @@ class NsModel final : public Model {
     const unsigned char* sc = solid_.empty() ? nullptr : solid_.data();
     const double pe = parallel_reduce(
         "ns_initial_energy", cell_box(g.n), 0.0, [](double x, double y) { return x + y; }, [=](int i, int j, int k) {
-          if (sc && sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i]) return 0.0;  // as energy() counts: fluid only
+          if (sc && sc[g.cell_index(i, j, k)]) return 0.0;  // as energy() counts: fluid only
           return mixture::property(box_overlap(g, b.lo, b.hi, i, j, k), rl, ra) * geopotential(g, gr, i, j, k) * g.cell_volume(i, j, k);
         });
     energy0_ = potential0_ = min_budget_ = pe;
@@ -849,14 +849,14 @@ class NsModel final : public Model {
     const Grid& g = grid_;
     const std::array<int, 3> n = g.n;
     std::vector<int> label(g.cells(), -1);
-    auto id = [&](int i, int j, int k) { return (std::size_t(k) * n[1] + j) * n[0] + i; };
     std::size_t regions = 0;
     std::vector<std::array<int, 3>> stack;
     for (int k = 0; k < n[2]; ++k)
       for (int j = 0; j < n[1]; ++j)
         for (int i = 0; i < n[0]; ++i) {
-          if (solid_[id(i, j, k)] || label[id(i, j, k)] >= 0) continue;
-          label[id(i, j, k)] = int(regions);
+          const std::size_t q0 = g.cell_index(i, j, k);
+          if (solid_[q0] || label[q0] >= 0) continue;
+          label[q0] = int(regions);
           stack.push_back({i, j, k});
           while (!stack.empty()) {
             const auto c = stack.back();
@@ -869,7 +869,7 @@ class NsModel final : public Model {
                   if (!bc_.periodic(d)) continue;
                   m[std::size_t(d)] = (m[std::size_t(d)] + n[std::size_t(d)]) % n[std::size_t(d)];
                 }
-                const std::size_t q = id(m[0], m[1], m[2]);
+                const std::size_t q = g.cell_index(m[0], m[1], m[2]);
                 if (solid_[q] || label[q] >= 0) continue;
                 label[q] = int(regions);
                 stack.push_back(m);
@@ -900,7 +900,7 @@ class NsModel final : public Model {
     const ConstView w = store_["w"].view();
     const bool masks = !solid_.empty();
     auto solid = [&](int i, int j) {
-      return masks && i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[std::size_t(j) * g.n[0] + i];
+      return masks && i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)];
     };
     const ConstView mu_f[2] = {ns_->face_viscosity(0), ns_->face_viscosity(1)};
     for (int j = 0; j < g.n[1]; ++j)
@@ -923,7 +923,7 @@ class NsModel final : public Model {
               wall = wall_swirl(bc_.face[std::size_t(f)], rf);
             } else if (solid(ni, nj)) {
               slot = 6;
-              const std::size_t id = std::size_t(nj) * g.n[0] + ni;
+              const std::size_t id = g.cell_index(ni, nj, 0);
               box = solid_box_[id];
               wall = solid_spin_[id] * rf;
             } else {
@@ -978,7 +978,7 @@ class NsModel final : public Model {
         if (w != om) return 0.0;
       for (int i = 0; i < grid_.n[0]; ++i)
         for (int j = 1; j < grid_.n[1]; ++j)
-          if (solid_column(i) != bool(solid_[std::size_t(j) * grid_.n[0] + i])) return 0.0;
+          if (solid_column(i) != bool(solid_[grid_.cell_index(i, j, 0)])) return 0.0;
     }
     return om;
   }

@@ -61,6 +61,8 @@ struct Grid {
 
   bool axisymmetric() const { return geometry == Geometry::axisymmetric; }
   std::size_t cells() const { return std::size_t(n[0]) * n[1] * n[2]; }
+  // The position of interior cell (i, j, k) in a per-cell array of cells() entries, x fastest.
+  std::size_t cell_index(int i, int j, int k) const { return (std::size_t(k) * n[1] + j) * n[0] + i; }
   // Ghost width in direction d: none in the inactive z of a 2-D grid.
   int ghost_in(int d) const { return d < dim ? ghost : 0; }
 

@@ -177,7 +177,7 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, const s
     const unsigned char* sc = solid_cells.data();
     const double* oc = omega_cells.data();
     parallel_for("ns_solid_spin", cell_box(g.n), [=](int i, int j, int k) {
-      const std::size_t q = (std::size_t(k) * g.n[1] + j) * g.n[0] + i;
+      const std::size_t q = g.cell_index(i, j, k);
       sp(i, j, k) = sc[q] ? oc[q] : 0.0;
     });
     fill_ghosts(sp, g, bc_, FieldRole::scalar);
@@ -187,7 +187,7 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, const s
   for (double& v : s_[cell_field("fluid")].storage()) v = 1.0;  // ghosts: fluid (walls are the boundary's business)
   const unsigned char* sc = solid_cells.data();
   parallel_for("ns_solid", cell_box(g.n), [=](int i, int j, int k) {
-    m(i, j, k) = sc[(std::size_t(k) * g.n[1] + j) * g.n[0] + i] ? 0.0 : 1.0;
+    m(i, j, k) = sc[g.cell_index(i, j, k)] ? 0.0 : 1.0;
   });
   // Periodic ghosts of the mask, so faces across a periodic boundary see the solid.
   fill_ghosts(m, g, bc_, FieldRole::scalar);

@@ -55,3 +55,14 @@ TEST_CASE("core.grid.axisymmetric_metric") {
           test::near(g.cell_volume(i, 0, 0) / rc).epsilon(1e-12));
   }
 }
+
+TEST_CASE("core.grid.cell_index_runs_x_fastest") {
+  // Per-cell arrays (solid masks) are laid out x fastest, then y, then z: every interior cell
+  // gets its own slot 0 ... cells() - 1 in that order.
+  const Grid g = Grid::make(Geometry::cartesian3, {3, 4, 2}, {0, 0, 0}, {3, 4, 2}, 1);
+  std::size_t expect = 0;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 3; ++i) CHECK(g.cell_index(i, j, k) == expect++);
+  CHECK(expect == g.cells());
+}
