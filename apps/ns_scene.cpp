@@ -219,7 +219,7 @@ class NsModel final : public Model {
     }
     opt_ = o;
     ns_ = std::make_unique<NsStepper>(store_, bc_, o);
-    if (!solid_.empty()) ns_->set_solid(solid_, solid_spin_);
+    if (!solid_.empty()) ns_->set_solid(solid_, cell_spins());
   }
 
   // ns.solid_boxes and ns.solid_omega: the mask of solid cells (those whose centres lie in a box).
@@ -260,7 +260,6 @@ class NsModel final : public Model {
     scene.throw_if_errors();
     solid_.assign(grid_.cells(), 0);
     solid_box_.assign(grid_.cells(), -1);
-    solid_spin_.assign(grid_.cells(), 0.0);
     box_spin_ = spin;
     std::size_t count = 0;
     bool overlap_reported = false;
@@ -287,7 +286,6 @@ class NsModel final : public Model {
             }
             solid_[id] = 1;
             solid_box_[id] = box;
-            solid_spin_[id] = spin[std::size_t(box)];
           }
     for (std::size_t q = 0; q < boxes; ++q)
       if (per_box[q] == 0) scene.error("ns.solid_boxes", "box " + std::to_string(q) + " holds no cell centre (thinner than a cell?)");
@@ -322,7 +320,7 @@ class NsModel final : public Model {
     for (int j = 0; j < grid_.n[1]; ++j)
       for (int i = 0; i < grid_.n[0]; ++i)
         if (solid_[grid_.cell_index(i, j, 0)])
-          wall_speed_ = std::max(wall_speed_, std::fabs(solid_spin_[grid_.cell_index(i, j, 0)]) * grid_.face(0, i + 1));
+          wall_speed_ = std::max(wall_speed_, std::fabs(cell_spin(grid_.cell_index(i, j, 0))) * grid_.face(0, i + 1));
   }
 
   std::string name() const override { return "ns"; }
@@ -377,7 +375,7 @@ class NsModel final : public Model {
     // free_surface.csv's first row and the energy check's baseline: the initial state as the
     // driver left it (a perturbation included).
     if (opt_.two_fluid && surface_.empty()) record_surface(0.0);
-    if (!solid_.empty()) ns_->set_solid(solid_, solid_spin_);  // the initial state's solid cells at omega r
+    if (!solid_.empty()) ns_->set_solid(solid_, cell_spins());  // the initial state's solid cells at omega r
     ns_->project_initial();
   }
 
@@ -925,7 +923,7 @@ class NsModel final : public Model {
               slot = 6;
               const std::size_t id = g.cell_index(ni, nj, 0);
               box = solid_box_[id];
-              wall = solid_spin_[id] * rf;
+              wall = cell_spin(id) * rf;
             } else {
               continue;
             }
@@ -983,6 +981,13 @@ class NsModel final : public Model {
     return om;
   }
   bool solid_column(int i) const { return !solid_.empty() && solid_[std::size_t(i)]; }
+  // The spin [rad/s] of cell `id` (Grid::cell_index): its box's, 0 in the fluid and in cylinders.
+  double cell_spin(std::size_t id) const { return solid_box_[id] >= 0 ? box_spin_[std::size_t(solid_box_[id])] : 0.0; }
+  std::vector<double> cell_spins() const {
+    std::vector<double> w(solid_box_.size());
+    for (std::size_t q = 0; q < w.size(); ++q) w[q] = cell_spin(q);
+    return w;
+  }
   // The liquid's height over column i: the volume of liquid above the column's annulus over its
   // area (sum of alpha h_z), the height the VOF holds without reading an iso-line.
   double column_height(int i) const {
@@ -1072,9 +1077,8 @@ class NsModel final : public Model {
   double power_n_ = 0.0;  // [W] their power at the start of the step being taken
   double dt_ = 0.0;
   std::vector<unsigned char> solid_;   // solid cells (empty: none)
-  std::vector<int> solid_box_;         // the box of ns.solid_boxes each solid cell belongs to (-1: fluid)
-  std::vector<double> solid_spin_;     // each cell's spin [rad/s] (0 in the fluid)
-  std::vector<double> box_spin_;       // each box's
+  std::vector<int> solid_box_;         // the box of ns.solid_boxes each solid cell belongs to (-1: fluid or a cylinder)
+  std::vector<double> box_spin_;       // each box's spin [rad/s]
   std::vector<std::pair<double, Torques>> torque_;  // the torque time series (swirl grids)
   SolveStats last_;
   std::unique_ptr<NsStepper> ns_;
