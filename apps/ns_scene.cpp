@@ -411,8 +411,9 @@ class NsModel final : public Model {
   }
   void step(double t, double dt) override {
     candidate_energy_.reset();
-    // The work the spinning walls and solids do over the step, at the power of its start.
-    power_n_ = closed_ && opt_.swirl ? torques().power_total() : 0.0;
+    // The work the spinning walls and solids do over the step, at the power of its start: the
+    // torques the last commit recorded for this very state (summed afresh only before the first).
+    power_n_ = closed_ && opt_.swirl ? (torque_.empty() ? torques() : torque_.back().second).power_total() : 0.0;
     dt_ = dt;
     last_ = ns_->step(dt);
     t_next_ = t + dt;
