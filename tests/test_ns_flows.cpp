@@ -41,6 +41,16 @@ Run run_scene_file(const std::string& scene, const std::vector<std::string>& set
   return r;
 }
 
+// The still pool: suspension (1700 kg/m^3) filling the lower half of a 0.2 m box of air (32 x 32,
+// h = 6.25 mm) at rest, run for `steps` steps, with `extra` settings (its solids).
+Run still_pool(const std::vector<std::string>& extra, int steps, const std::string& name) {
+  std::vector<std::string> sets = {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
+                                   "ns.rho=1700", "ns.mu=0.02", "time.max_steps=" + std::to_string(steps), "time.t_end=100",
+                                   "output.interval=0"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return run_scene_file("dam_break.toml", sets, name);
+}
+
 }  // namespace
 
 TEST_CASE("ns.cavity_re100_ghia") {
@@ -138,10 +148,7 @@ TEST_CASE("ns.still_pool_density_ratio_1400") {
   // 4.3e-13 m/s after 1000 steps (5.7e-14 before the consistent transport); asserted below 1e-12 m/s. And the pressure is the hydrostatic
   // one (a pool on which gravity never acted would also be at rest): between the bottom and the
   // top cell centres rho_l g (0.1 - h/2) + rho_air g (0.1 - h/2), to 1e-6 relative.
-  const Run r = run_scene_file("dam_break.toml",
-                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
-                                "ns.rho=1700", "ns.mu=0.02", "time.max_steps=1000", "time.t_end=100", "output.interval=0"},
-                               "pool");
+  const Run r = still_pool({}, 1000, "pool");
   REQUIRE(r.outcome.code == exit_ok);
   CHECK(r.outcome.step == 1000);
   MESSAGE("max |u| after 1000 steps: " << r.results.at("max_speed") << " m/s");
@@ -160,11 +167,7 @@ TEST_CASE("ns.still_pool_around_solids") {
   // shaft and a disk): solid cells hold no liquid, their walls take the fluid's own viscosity, the
   // VOF reads the fluid beside them, and the pool stays at rest to round-off (measured 5.9e-13 m/s
   // after 1000 steps; asserted 1e-12 m/s like the open pool).
-  const Run r = run_scene_file("dam_break.toml",
-                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
-                                "ns.rho=1700", "ns.mu=0.02", "ns.solid_boxes=[0.08,0.0,0.12,0.16,0.02,0.03,0.06,0.05]",
-                                "time.max_steps=1000", "time.t_end=100", "output.interval=0"},
-                               "pool_solids");
+  const Run r = still_pool({"ns.solid_boxes=[0.08,0.0,0.12,0.16,0.02,0.03,0.06,0.05]"}, 1000, "pool_solids");
   REQUIRE(r.outcome.code == exit_ok);
   CHECK(r.outcome.step == 1000);
   MESSAGE("max |u| after 1000 steps: " << r.results.at("max_speed") << " m/s");
@@ -192,11 +195,7 @@ TEST_CASE("ns.solid_cylinder_through_the_surface_of_a_pool") {
   // A cylinder (a disc of the plane, R = 0.04 m at (0.1, 0.1): the surface crosses its middle) in
   // the 32 x 32 pool: exactly the cells whose centres lie inside it are solid and hold no liquid,
   // and the pool stays at rest to round-off (asserted 1e-12 m/s).
-  const Run r = run_scene_file("dam_break.toml",
-                               {"grid.n=[32,32]", "grid.hi=[0.2,0.2]", "ns.liquid_lo=[0.0,0.0]", "ns.liquid_hi=[0.2,0.1]",
-                                "ns.rho=1700", "ns.mu=0.02", "ns.solid_cylinders=[0.1,0.1,0.04]", "time.max_steps=300",
-                                "time.t_end=100", "output.interval=0"},
-                               "pool_cylinder");
+  const Run r = still_pool({"ns.solid_cylinders=[0.1,0.1,0.04]"}, 300, "pool_cylinder");
   REQUIRE(r.outcome.code == exit_ok);
   MESSAGE("max |u| after 300 steps: " << r.results.at("max_speed") << " m/s");
   CHECK(r.results.at("max_speed") < 1e-12);
