@@ -197,8 +197,7 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, const s
     parallel_for("ns_solid_alpha", cell_box(g.n), [=](int i, int j, int k) {
       if (m(i, j, k) < 0.5) a(i, j, k) = 0.0;
     });
-    vof_->set_solid(m);
-    properties(cell_field("alpha"), cell_field("alpha"));
+    vof_->set_solid(m);  // (rho and mu with the mask: project_initial() or restored() computes them next)
   }
   set_projection_faces();
   last_setup_dt_ = -1.0;
