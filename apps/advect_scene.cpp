@@ -66,9 +66,6 @@ class AdvectModel final : public Model {
         store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
     bc_ = read_boundaries(scene, grid_);
-    for (int f = 0; f < 6; ++f)
-      if (bc_.face[std::size_t(f)].omega != 0.0)
-        scene.error(std::string("boundary.") + face_name(f) + ".omega", "spinning walls are for the ns model so far");
     const std::string kind = scene.get_string("advect.velocity");
     velocity_ = kind == "vortex" ? Velocity::vortex : kind == "rotate" ? Velocity::rotate : Velocity::translate;
     const auto rc = scene.get_real_array("advect.rotation_center");

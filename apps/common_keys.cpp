@@ -188,7 +188,7 @@ Grid read_grid(Scene& scene, int ghost, double bytes_per_cell) {
   return Grid::make(g, cells, l, h, ghost);
 }
 
-BoundarySet read_boundaries(Scene& scene, const Grid& grid) {
+BoundarySet read_boundaries(Scene& scene, const Grid& grid, bool spinning_walls) {
   BoundarySet bc;
   for (int f = 0; f < 6; ++f) {
     const std::string p = std::string("boundary.") + face_name(f);
@@ -200,7 +200,8 @@ BoundarySet read_boundaries(Scene& scene, const Grid& grid) {
     for (std::size_t c = 0; c < v.size() && c < 3; ++c) b.velocity[c] = v[c];
     b.profile = scene.get_string(p + ".profile") == "parabolic" ? InflowProfile::parabolic : InflowProfile::uniform;
     b.omega = scene.get_real(p + ".omega");
-    if (b.omega != 0.0 && !(grid.axisymmetric() && b.type == BcType::no_slip && d < grid.dim))
+    if (b.omega != 0.0 && !spinning_walls) scene.error(p + ".omega", "spinning walls are for the ns model so far");
+    else if (b.omega != 0.0 && !(grid.axisymmetric() && b.type == BcType::no_slip && d < grid.dim))
       scene.error(p + ".omega", "a spinning wall is a no_slip face of an axisymmetric grid");
     if (b.profile != InflowProfile::uniform && b.type != BcType::inflow)
       scene.error(p + ".profile", "a profile applies to an inflow face only");

@@ -19,7 +19,8 @@ Schema common_schema(const std::vector<std::string>& models);
 // machine is refused before anything is allocated. Records problems on `scene`.
 Grid read_grid(Scene& scene, int ghost, double bytes_per_cell);
 // Reads [boundary] for the grid; checks periodic pairs, the axis, and faces a 2-D grid lacks.
-BoundarySet read_boundaries(Scene& scene, const Grid& grid);
+// spinning_walls: whether the model honours boundary.*.omega (the ns model); others refuse it.
+BoundarySet read_boundaries(Scene& scene, const Grid& grid, bool spinning_walls = false);
 
 struct TimeControl {
   double t_end;          // [s]

@@ -79,9 +79,6 @@ class GranularModel final : public Model {
   explicit GranularModel(Scene& scene) : grid_(read_grid(scene, 2, bytes_per_cell)), store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
     bc_ = read_boundaries(scene, grid_);
-    for (int f = 0; f < 6; ++f)
-      if (bc_.face[std::size_t(f)].omega != 0.0)
-        scene.error(std::string("boundary.") + face_name(f) + ".omega", "spinning walls are for the ns model so far");
     GranularOptions o;
     granular::Material& m = o.material;
     const double rho_cp = scene.get_real("granular.rho_cp"), rho_co = scene.get_real("granular.rho_co");

@@ -109,7 +109,7 @@ class NsModel final : public Model {
 
   explicit NsModel(Scene& scene) : grid_(read_grid(scene, 2, bytes_per_cell)), store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
-    bc_ = read_boundaries(scene, grid_);
+    bc_ = read_boundaries(scene, grid_, true);
     NsOptions o;
     o.rho = scene.get_real("ns.rho");
     o.mu = scene.get_real("ns.mu");

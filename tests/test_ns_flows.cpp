@@ -751,6 +751,7 @@ TEST_CASE("ns.spinning_wall_scene_errors") {
   CHECK(problems("spin_up.toml", {"boundary.y_hi.type=free_slip"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
   CHECK(problems("dam_break.toml", {"boundary.y_lo.omega=1.0"}).find("a no_slip face of an axisymmetric grid") != std::string::npos);
   CHECK(problems("annulus.toml", {"boundary.x_lo.omega=1.0"}).find("for the ns model so far") != std::string::npos);
+  CHECK(problems("zalesak.toml", {"boundary.x_lo.omega=1.0"}).find("for the ns model so far") != std::string::npos);
   CHECK(problems("rotating_disk.toml", {"ns.solid_omegas=[1.0,2.0]"}).find("needs one spin per box of ns.solid_boxes (1)") != std::string::npos);
   CHECK(problems("rotating_disk.toml", {"ns.solid_omegas=[2.0]"}).find("replaces ns.solid_omega") != std::string::npos);
   CHECK(problems("rotating_disk.toml", {"ns.solid_omega=0", "ns.solid_boxes=[0.0,0.005,0.1,0.0075,0.05,0.005,0.1,0.01]",
