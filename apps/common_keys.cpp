@@ -86,6 +86,7 @@ Schema common_schema(const std::vector<std::string>& models) {
 
   s.real("output.interval", 0.0, "s", "simulated time between snapshots; 0 writes the first and last only")
       .non_negative();
+  s.real_array("output.times", "[]", "s", "simulated times at which snapshots are also written (besides output.interval's)");
   s.string_array("output.fields", "[]", {}, "fields written to snapshots; empty: all the model offers");
   s.real("output.checkpoint_wall", 300.0, "s", "wall-clock time between checkpoints (one is also written at the end)")
       .positive();
@@ -236,7 +237,9 @@ TimeControl read_time(const Scene& scene) {
 
 OutputControl read_output(Scene& scene, const std::vector<std::string>& available) {
   OutputControl o{scene.get_real("output.interval"), scene.get_string_array("output.fields"),
-                  scene.get_real("output.checkpoint_wall"), scene.get_real("output.log_interval")};
+                  scene.get_real("output.checkpoint_wall"), scene.get_real("output.log_interval"), scene.get_real_array("output.times")};
+  for (double t : o.times)
+    if (!(t > 0)) scene.error("output.times", "times must be positive (the initial state is always written)");
   if (o.fields.empty()) o.fields = available;
   for (const auto& f : o.fields)
     if (std::find(available.begin(), available.end(), f) == available.end()) {

@@ -35,6 +35,7 @@ struct OutputControl {
   std::vector<std::string> fields;
   double checkpoint_wall;       // [s] wall time between checkpoints
   double log_interval;          // [s] wall time between log lines off a terminal
+  std::vector<double> times;    // [s] extra snapshot times
 };
 OutputControl read_output(Scene& scene, const std::vector<std::string>& available);
 

@@ -127,6 +127,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
   };
   auto write_checkpoint = [&](const std::string& file, const std::string& finished = "") {
     write_snapshot((out / file).string(), store, state, meta("checkpoint", finished));
+    model.checkpointed();
   };
   // A vector is written when all its components are output fields.
   std::vector<SnapshotVector> vectors;
@@ -147,6 +148,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     write_xdmf((out / "slurry.xmf").string(), grid, entries);
   };
 
+  model.set_output_dir(out.string());
   if (checkpoint) {
     const Snapshot& s = *checkpoint;
     for (const auto& f : state) load_field(s, f, store[f]);
@@ -198,8 +200,18 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
 
   if (!checkpoint) write_output();
   const long long first_step = step;
-  auto output_time = [&](int index) {
-    return oc.interval > 0 ? std::min(index * oc.interval, tc.t_end) : tc.t_end;
+  // The next snapshot time after t: the next multiple of output.interval, the next of
+  // output.times, or t_end, whichever comes first.
+  auto next_output_time = [&](double now) {
+    const double eps = 1e-12 * std::max(1.0, tc.t_end);
+    double next = tc.t_end;
+    if (oc.interval > 0) {
+      const double k = std::floor((now + eps) / oc.interval) + 1.0;
+      next = std::min(next, k * oc.interval);
+    }
+    for (double tau : oc.times)
+      if (tau > now + eps) next = std::min(next, tau);
+    return next;
   };
 
   StopSignals signals;
@@ -212,7 +224,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
   std::string finished;  // why the run ended, marked on its final checkpoint
 
   while (t < tc.t_end && step < tc.max_steps) {
-    const double t_target = output_time(next_out);
+    const double t_target = next_output_time(t);
     DtLimit lim = model.stable_dt(t);
     double dt = lim.dt;
     if (!(dt > 0)) return {exit_blowup, step, t, "no valid time step at t = " + num(t) + " s (" + lim.what + " gives dt = " + num(dt) + ")", first_step};
@@ -268,7 +280,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     ++step;
     if (log) progress.update(step, t, dt, lim.what);
 
-    if (landing && std::fabs(t - output_time(next_out)) <= 1e-12 * t_scale) write_output();
+    if (landing && std::fabs(t - t_target) <= 1e-12 * t_scale) write_output();
 
     if (g_stop_signal) {
       write_checkpoint("checkpoint.h5");

@@ -43,6 +43,12 @@ class Model {
   // the uninterrupted one would (an energy budget's accumulated work); given back after
   // restarted().
   virtual std::map<std::string, double> checkpoint_reals() const { return {}; }
+  // The run's output folder, given before initialise() or restarted(): where a model keeps the
+  // time series it writes while running (and reads back on a restart).
+  virtual void set_output_dir(const std::string& /*dir*/) {}
+  // Called after every checkpoint the driver writes: the moment to bring those files up to date,
+  // so that a killed run loses no more of them than of its state.
+  virtual void checkpointed() {}
   virtual void restore_reals(const std::map<std::string, double>& /*reals*/) {}
   virtual DtLimit stable_dt(double t) = 0;
   // Advances the state from t to t + dt into candidate buffers.

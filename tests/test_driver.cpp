@@ -319,3 +319,35 @@ TEST_CASE("run.finished_run_stays_finished") {
   CHECK(rest.outcome.first_step == 5);
   CHECK(rest.outcome.step == done.outcome.step);
 }
+
+TEST_CASE("run.output_times_add_snapshots") {
+  // output.times puts snapshots at given times besides output.interval's: interval 0.2 and times
+  // [0.05, 0.3, 0.4] to t_end = 0.5 give 0, 0.05, 0.2, 0.3, 0.4 (shared), 0.5; a restart resumes
+  // the schedule from its time.
+  const auto dir = scratch_dir("output_times");
+  const std::vector<std::string> sets = {"grid.n=[16,16]", "output.interval=0.2", "output.times=[0.05, 0.3, 0.4]"};
+  const Ran r = run_text(advect_base, sets, (dir / "a").string());
+  REQUIRE(r.outcome.code == exit_ok);
+  const double expect[] = {0.0, 0.05, 0.2, 0.3, 0.4, 0.5};
+  for (int k = 0; k < 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "snapshot_%06d.h5", k);
+    REQUIRE(fs::exists(dir / "a" / name));
+    CHECK(read_snapshot((dir / "a" / name).string()).meta.time == test::near(expect[k]).epsilon(1e-12));
+  }
+  CHECK_FALSE(fs::exists(dir / "a" / "snapshot_000006.h5"));
+  // Split at step 5 (between 0.05 and 0.2) and resumed: the same files at the same times.
+  auto first = sets;
+  first.push_back("time.max_steps=5");
+  REQUIRE(run_text(advect_base, first, (dir / "b").string()).outcome.code == exit_ok);
+  REQUIRE(run_text(advect_base, sets, (dir / "b").string(), (dir / "b" / "checkpoint.h5").string()).outcome.code == exit_ok);
+  for (int k = 0; k < 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "snapshot_%06d.h5", k);
+    const Snapshot sa = read_snapshot((dir / "a" / name).string()), sb = read_snapshot((dir / "b" / name).string());
+    CHECK(sa.meta.time == sb.meta.time);
+    CHECK(sa.fields.at("c").values == sb.fields.at("c").values);
+  }
+  // A time that is not positive is refused.
+  CHECK_THROWS(load_scene(parse_scene_text(advect_base, "t.toml", {"output.times=[0.0]"})));
+}
