@@ -1,6 +1,7 @@
 #include "apps/models.hpp"
 
 #include "apps/advect_scene.hpp"
+#include "apps/chute_scene.hpp"
 #include "apps/common_keys.hpp"
 #include "apps/granular_scene.hpp"
 #include "apps/ns_scene.hpp"
@@ -15,6 +16,8 @@ const std::vector<ModelEntry>& model_registry() {
        ns_schema, make_ns},
       {"granular", "dry granular flow: the Latz-Schmidt continuum (GRAIN) of beads, dilute to dense, Cartesian or axisymmetric with swirl",
        granular_schema, make_granular},
+      {"chute", "subaqueous granular bed on an incline: the Papalexandris two-velocity, two-pressure mixture of grains and water (2-D)",
+       chute_schema, make_chute},
   };
   return registry;
 }
