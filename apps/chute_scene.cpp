@@ -195,10 +195,10 @@ class ChuteModel final : public Model {
     if (auto it = r.find("budget_min"); it != r.end()) budget_min_ = it->second;
     power_ = cs_->energy(false).gravity_power;
     read_back_series();
-    next_diag_ = (std::floor(t_now_ / diag_interval_ + 1e-9) + 1) * diag_interval_;
+    next_diag_ = next_sample_time(t_now_);
     while (next_profile_ < profile_times_.size() && profile_times_[next_profile_] <= t_now_ * (1 + 1e-12)) ++next_profile_;
   }
-  void checkpointed() override { write_series(); }
+  void checkpointed() override { write_series(false); }
 
   DtLimit stable_dt(double) override {
     if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
@@ -252,7 +252,7 @@ class ChuteModel final : public Model {
     after_commit(t_now_);
     if (t_now_ >= next_diag_ * (1 - 1e-12) || t_now_ >= t_end_ * (1 - 1e-12)) {
       sample(t_now_);
-      while (next_diag_ <= t_now_ * (1 + 1e-12)) next_diag_ += diag_interval_;
+      next_diag_ = next_sample_time(t_now_);
     }
     while (next_profile_ < profile_times_.size() && t_now_ >= profile_times_[next_profile_] * (1 - 1e-12)) {
       profile(t_now_);
@@ -314,8 +314,7 @@ class ChuteModel final : public Model {
 
   void write_files(const std::string& dir) override {
     dir_ = dir;
-    if (profiles_.empty() || profiles_.back().t < t_now_ / t_ref_ * (1 - 1e-12)) profile(t_now_);
-    write_series();
+    write_series(true);
   }
 
  private:
@@ -328,6 +327,9 @@ class ChuteModel final : public Model {
     std::vector<double> phi, us, uf, p_f, dp;
   };
 
+  // The first multiple of the diagnostics interval after t (the same arithmetic in a run and in
+  // one resumed from a checkpoint, so both sample at the same steps).
+  double next_sample_time(double t) const { return (std::floor(t / diag_interval_ * (1 + 1e-12)) + 1) * diag_interval_; }
   double scale_dt() const {
     const double hmin = std::min(grid_.h[0], grid_.h[1]);
     return cfl_ * hmin / u_ref_;
@@ -439,7 +441,9 @@ class ChuteModel final : public Model {
     profiles_.push_back(std::move(pr));
   }
 
-  void write_series() const {
+  // with_end: also the profile of the run's last state (at = "end"), which a resumed run does
+  // not read back.
+  void write_series(bool with_end) {
     if (dir_.empty()) return;
     std::ostringstream o;
     o.precision(10);
@@ -451,11 +455,18 @@ class ChuteModel final : public Model {
     write_text_atomic(dir_ + "/diagnostics.csv", o.str());
     std::ostringstream p;
     p.precision(10);
-    p << "t,x3,phi_s,u_s,u_f,p_f,dp\n";
-    for (const Profile& pr : profiles_)
+    p << "t,x3,phi_s,u_s,u_f,p_f,dp,at\n";
+    auto rows = [&](const Profile& pr, const char* at) {
       for (std::size_t j = 0; j < pr.phi.size(); ++j)
         p << pr.t << "," << (grid_.centre(1, int(j)) - grid_.lo[1]) / h_ << "," << pr.phi[j] << "," << pr.us[j] / u_ref_ << ","
-          << pr.uf[j] / u_ref_ << "," << pr.p_f[j] / 1e5 << "," << pr.dp[j] / 1e5 << "\n";
+          << pr.uf[j] / u_ref_ << "," << pr.p_f[j] / 1e5 << "," << pr.dp[j] / 1e5 << "," << at << "\n";
+    };
+    for (const Profile& pr : profiles_) rows(pr, "time");
+    if (with_end && (profiles_.empty() || profiles_.back().t < t_now_ / t_ref_ * (1 - 1e-12))) {
+      profile(t_now_);
+      rows(profiles_.back(), "end");
+      profiles_.pop_back();
+    }
     write_text_atomic(dir_ + "/profiles.csv", p.str());
   }
 
@@ -492,7 +503,8 @@ class ChuteModel final : public Model {
       std::string cell;
       int n = 0;
       while (n < 7 && std::getline(ls, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
-      if (n != 7 || v[0] > t_cut) continue;
+      std::getline(ls, cell, ',');
+      if (n != 7 || v[0] > t_cut || cell != "time") continue;
       if (profiles_.empty() || profiles_.back().t != v[0]) profiles_.push_back({v[0], {}, {}, {}, {}, {}});
       Profile& pr = profiles_.back();
       pr.phi.push_back(v[2]);

@@ -2,11 +2,13 @@
 // flat bed against an independent 1-D solver, restart, and the stability pairs of the issue.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "apps/chute_diagnostics.hpp"
+#include "core/snapshot.hpp"
 #include "approx.hpp"
 #include "chute_flat_bed_1d.hpp"
 #include "scene_helpers.hpp"
@@ -324,4 +326,68 @@ TEST_CASE("chute.unlimited_transport_leaves_the_bounds_where_the_limited_one_sta
   MESSAGE("central: " << c.message);
   CHECK(c.code == exit_blowup);
   CHECK(c.message.find("phi_s") != std::string::npos);
+}
+
+TEST_CASE("chute.restart_ends_bit_for_bit_with_its_time_series") {
+  // 0.6 s in one run, or 0.3 s and a restart from its checkpoint (both land on 0.3 s, an output
+  // time): the same state bit for bit, and the same diagnostics.csv and profiles.csv, rows before
+  // the restart read back from the folder and rows after it appended.
+  const std::string text = chute_text(50, 10);
+  const std::vector<std::string> common = {"output.interval=0.3", "chute.profile_times=[1.0, 4.0]"};
+  const auto dir = test::scratch_dir("chute_restart");
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> s = common;
+    s.insert(s.end(), extra.begin(), extra.end());
+    return s;
+  };
+  const test::Ran full = test::run_text(text, with({"time.t_end=0.6"}), (dir / "full").string());
+  REQUIRE(full.outcome.code == exit_ok);
+  REQUIRE(test::run_text(text, with({"time.t_end=0.3"}), (dir / "split").string()).outcome.code == exit_ok);
+  const test::Ran rest = test::run_text(text, with({"time.t_end=0.6"}), (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
+  REQUIRE(rest.outcome.code == exit_ok);
+  CHECK(rest.outcome.step == full.outcome.step);
+  const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
+  const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
+  for (const auto& f : {"s_phi", "s_u", "s_v", "s_pi", "f_u", "f_v", "f_p"}) CHECK(a.fields.at(f).values == b.fields.at(f).values);
+  auto text_of = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string da = text_of(dir / "full" / "diagnostics.csv"), db = text_of(dir / "split" / "diagnostics.csv");
+  CHECK(std::count(da.begin(), da.end(), '\n') > 40);
+  CHECK(da == db);
+  CHECK(text_of(dir / "full" / "profiles.csv") == text_of(dir / "split" / "profiles.csv"));
+  CHECK(full.results.at("mass_s_change_relative") == rest.results.at("mass_s_change_relative"));
+}
+
+TEST_CASE("chute.regularisation_smooths_conserves_and_bounds") {
+  // Step ii) of the paper as an option: where neighbouring phi_s differ by more than 0.2, a
+  // conservative diffusion step. Against the same run without it: the interface is wider (more
+  // cells strictly between 0.05 and 0.65), the grains' mass is kept to round-off and phi_s within
+  // [0, 0.7].
+  const std::string text = chute_text(50, 10);
+  auto cells_between = [&](const std::vector<std::string>& sets, const std::string& name, test::Ran& ran) {
+    const auto out = test::scratch_dir(name);
+    LoadedScene l = load_scene(parse_scene_text(text, "test.toml", sets));
+    RunOptions opt;
+    opt.out_dir = out.string();
+    opt.quiet = true;
+    ran.outcome = run_scene(l, opt);
+    for (const auto& x : l.model->results(ran.outcome.t)) ran.results[x.name] = x.value;
+    const ConstView phi = l.model->fields()["s_phi"].view();
+    int n = 0;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 50; ++i) n += phi(i, j) > 0.05 && phi(i, j) < 0.65;
+    return n;
+  };
+  test::Ran plain, reg;
+  const int n_plain = cells_between({"time.t_end=0.5"}, "chute_noreg", plain);
+  const int n_reg = cells_between({"time.t_end=0.5", "chute.regularisation=\"parabolic\""}, "chute_reg", reg);
+  REQUIRE(plain.outcome.code == exit_ok);
+  REQUIRE(reg.outcome.code == exit_ok);
+  MESSAGE("cells with 0.05 < phi_s < 0.65: " << n_plain << " without, " << n_reg << " with the regularisation");
+  CHECK(n_reg > n_plain);
+  CHECK(std::fabs(reg.results.at("mass_s_change_relative")) < 1e-13);
+  CHECK(reg.results.at("phi_min_over_run") >= -1e-9);
+  CHECK(reg.results.at("phi_max_over_run") <= 0.7 + 1e-9);
 }
