@@ -41,7 +41,7 @@ Schema chute_schema() {
   s.real("chute.k2", 4e-5, "m^4/s^2", "configuration-stress constant: Gamma_s = k2 rho_s phi_s (7)").non_negative();
   s.real("chute.mu_f_mu_c", 727.0, "Pa s", "the product mu_f mu^c of the granular viscosity (14)").non_negative();
   s.real("chute.phi_c", 1.0, "1", "packing fraction where (14) diverges (the paper: 1; Boyer et al. 0.585)").range(0.0, 1.0, true, false);
-  s.real("chute.phi_min", 1e-5, "1", "floor of phi_s in the grains' coefficients (inertia, weight, drag, viscosity, pressure) where there are none; its effect is linear in it (1e-5: 2e-4 of the bed's velocity)").range(0.0, 0.1, true, true);
+  s.real("chute.phi_min", 1e-3, "1", "floor of phi_s in the grains' coefficients (inertia, weight, drag, viscosity, pressure) where there are none (1e-3 moves a flat bed's grains by 4e-4 of their speed against 1e-6; a lower floor lets the trace grains above the bed move faster, which shortens the step: docs/chute.md)").range(0.0, 0.1, true, true);
   s.choice("chute.viscosity", "implicit", {"implicit", "explicit"},
            "the grains' viscous stress: backward-Euler implicit (any dt), or explicit (needs dt < rho_s h^2 / (8 mu_s): shows the failure)");
   s.choice("chute.drag", "implicit", {"implicit", "explicit"},

@@ -108,9 +108,11 @@ if os.path.exists(prof_path):
     for t in times:
         sel = [r for r in rows if float(r["t"]) == t]
         z = [float(r["x3"]) for r in sel]
-        axes[0].plot([float(r["u_s"]) for r in sel], z, label=f"t = {t:.1f}")
+        # u_s where the streamwise mean holds grains (phi_s >= 0.01): above, it is the floored phase's.
+        zs = [float(r["x3"]) for r in sel if float(r["phi_s"]) >= 0.01]
+        axes[0].plot([float(r["u_s"]) for r in sel if float(r["phi_s"]) >= 0.01], zs, label=f"t = {t:.1f}")
         axes[1].plot([float(r["phi_s"]) for r in sel], z, label=f"t = {t:.1f}")
-    axes[0].set_xlabel("streamwise mean u_s1 [u_ref]")
+    axes[0].set_xlabel("streamwise mean u_s1 [u_ref] (where the mean phi_s >= 0.01)")
     axes[1].set_xlabel("streamwise mean phi_s")
     for ax in axes:
         ax.set_ylabel("x3 / h")

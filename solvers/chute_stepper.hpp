@@ -84,7 +84,7 @@ struct ChuteOptions {
   std::array<double, 2> gravity{0.0, -9.81};  // (g_x1, g_x3) [m/s^2]: g (sin a, -cos a) on the incline
   bool wall_lo_no_slip = true;                // y_lo: no-slip (else free-slip)
   bool wall_hi_no_slip = false;               // y_hi: free-slip (else no-slip)
-  double phi_min = 1e-5;                      // floor of phi_s in the granular coefficients [1]
+  double phi_min = 1e-3;                      // floor of phi_s in the granular coefficients [1]
   double phi_max = 0.0;                       // the largest phi_s the transport may reach (the initial
                                               // bed's; a bounded scheme never exceeds it); 0: phi_c
   // Step ii) of the paper's algorithm: on faces where |grad phi_s| h > threshold, phi_s diffuses

@@ -21,7 +21,7 @@ namespace slurry::test {
 
 struct FlatBed1D {
   chute::Mixture m;
-  double phi_bed = 0.7, h = 0.115, H = 0.46, angle = 30.0 * 3.14159265358979323846 / 180.0, g = 9.81, phi_min = 1e-5;
+  double phi_bed = 0.7, h = 0.115, H = 0.46, angle = 30.0 * 3.14159265358979323846 / 180.0, g = 9.81, phi_min = 1e-3;
   bool lo_no_slip = true, hi_no_slip = false;
   int n = 640;       // cells over H
   double dt = 1e-4;  // [s]

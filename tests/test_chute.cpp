@@ -267,7 +267,7 @@ TEST_CASE("chute.flat_bed_normal_balance") {
   for (int j = 0; j + 1 < g.n[1]; ++j) {
     const double dp = (p(1, j + 1) - p(1, j)) / dy;
     worst_p = std::max(worst_p, std::fabs(dp / (-1000 * gc) - 1));
-    const double ph = std::max(0.5 * (phi(1, j) + phi(1, j + 1)), 1e-5);
+    const double ph = std::max(0.5 * (phi(1, j) + phi(1, j + 1)), 1e-3);  // the default phi_min
     column += 1200 * ph * gc * dy;
     if (j + 2 < 0.115 / dy) worst_pi = std::max(worst_pi, std::fabs((Pi(1, j + 1) - Pi(1, j)) / dy / (-1200 * ph * gc) - 1));
   }

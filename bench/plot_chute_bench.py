@@ -1,0 +1,63 @@
+"""Charts of bench/run_chute.sh (chute_bench.png) and bench/run_chute_studies.sh
+(chute_studies.png), whichever CSVs the folder holds. Usage: plot_chute_bench.py OUT_DIR"""
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+out = sys.argv[1]
+
+
+def rows(name):
+    path = os.path.join(out, name)
+    return list(csv.DictReader(open(path))) if os.path.exists(path) else []
+
+
+cost, grid = rows("chute_cost.csv"), rows("chute_grid.csv")
+if cost or grid:
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), constrained_layout=True)
+    for mode, mk in (("adaptive", "o-"), ("paper", "s--")):
+        sel = [r for r in cost if r["dt_mode"] == mode]
+        cells = [float(r["cells"]) for r in sel]
+        axes[0].loglog(cells, [float(r["us_per_cell_step"]) for r in sel], mk, label=f"{mode} dt")
+        axes[1].loglog(cells, [float(r["steps_per_t_ref"]) for r in sel], mk, label=f"{mode} dt (first t_ref)")
+    axes[0].set_xlabel("cells")
+    axes[0].set_ylabel("wall time per cell-step [us]")
+    axes[1].set_xlabel("cells")
+    axes[1].set_ylabel("steps per t_ref")
+    for ax in axes[:2]:
+        ax.legend()
+    if len(grid) >= 2:
+        fine = grid[-1]
+        err = [abs(float(r["amplitude_over_h"]) - float(fine["amplitude_over_h"])) for r in grid[:-1]]
+        wall = [float(r["wall_s"]) for r in grid[:-1]]
+        axes[2].loglog(wall, err, "o-", label="|amplitude - finest's| / h at t = 5 t_ref")
+        for r, w, e in zip(grid[:-1], wall, err):
+            axes[2].annotate(r["grid"], (w, e))
+        axes[2].set_xlabel("wall time [s]")
+        axes[2].set_ylabel("error against the finest grid")
+        axes[2].legend()
+    fig.savefig(os.path.join(out, "chute_bench.png"), dpi=110)
+    plt.close(fig)
+
+studies = rows("chute_studies.csv")
+if studies:
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    ang = [r for r in studies if r["study"] == "angle"]
+    k2 = [r for r in studies if r["study"] == "k2"]
+    for ax, sel, key, lab, log in ((axes[0], ang, "value", "angle a [deg]", False), (axes[1], k2, "value", "k2 [m^4/s^2]", True)):
+        x = [float(r[key]) for r in sel]
+        ax.plot(x, [float(r["t_peak_t_ref"]) for r in sel], "o-", label="time of the largest interface amplitude [t_ref]")
+        ax.plot(x, [10 * float(r["peak_amplitude_over_h"]) for r in sel], "s-", label="10 x that amplitude / h")
+        if log:
+            ax.set_xscale("log")
+        ax.set_xlabel(lab)
+        ax.legend(fontsize=8)
+    fig.savefig(os.path.join(out, "chute_studies.png"), dpi=110)
+    plt.close(fig)
+print(f"plot_chute_bench: charts in {out}")
