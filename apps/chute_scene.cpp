@@ -225,8 +225,14 @@ class ChuteModel final : public Model {
     cand_power_ = e.gravity_power;
     cand_work_ = work_ + 0.5 * dt * (power_ + e.gravity_power);
     cand_budget_ = e.ke_s + e.ke_f - cand_work_;
-    const double scale = 0.02 * std::max({e.ke_s + e.ke_f, std::fabs(cand_work_), 1e-9 * energy_scale_});
+    // (The floor, 1e-4 of the bed's potential energy scale M g h, covers the first steps from rest,
+    // where the energies are small and the splitting's error is a few percent of them: 0.0019 J/m
+    // at the first step on 500 x 100, against 800 J/m that an explicit viscosity creates by its
+    // second step on 50 x 10.)
+    const double scale = 0.02 * std::max({e.ke_s + e.ke_f, std::fabs(cand_work_), 5e-3 * energy_scale_});
     budget_problem_.clear();
+    cand_rise_ = cand_budget_ - budget_min_;
+    cand_rise_ratio_ = cand_rise_ / scale;
     if (cand_budget_ - budget_min_ > scale) {
       std::ostringstream o;
       o << "the energy budget failed: kinetic energy " << e.ke_s + e.ke_f << " J/m against gravity's work " << cand_work_
@@ -247,6 +253,8 @@ class ChuteModel final : public Model {
     work_ = cand_work_;
     power_ = cand_power_;
     budget_min_ = std::min(budget_min_, cand_budget_);
+    budget_rise_max_ = std::max(budget_rise_max_, cand_rise_);
+    budget_rise_ratio_max_ = std::max(budget_rise_ratio_max_, cand_rise_ratio_);
     ++steps_;
     t_now_ = t_next_;
     after_commit(t_now_);
@@ -299,6 +307,8 @@ class ChuteModel final : public Model {
     r.push_back({"mass_s_change_relative", mass_s0_ > 0 ? (ms - mass_s0_) / mass_s0_ : 0.0, "1"});
     r.push_back({"mass_f_change_relative", mass_f0_ > 0 ? (mf - mass_f0_) / mass_f0_ : 0.0, "1"});
     r.push_back({"phi_min_over_run", phi_lo_seen_, "1"});
+    r.push_back({"energy_budget_rise_max", budget_rise_max_, "J/m"});
+    r.push_back({"energy_budget_rise_max_of_allowed", budget_rise_ratio_max_, "1"});
     r.push_back({"phi_max_over_run", phi_hi_seen_, "1"});
     if (!series_.empty()) {
       const Row& last = series_.back();
@@ -403,16 +413,16 @@ class ChuteModel final : public Model {
     if (mode.amplitude < 1e-6 * h_) mode.wavelength = 0.0;  // a flat interface has none
     double mean = 0;
     for (double v : y) mean += v / double(y.size());
-    // The Shields number: the fluid's shear stress mu_f phi_f du_f/dx3 on the interface (each
-    // column's, at the face nearest its crossing, x-averaged) over the apparent weight of a grain
-    // per area (rho_s - rho_f) g d_p.
-    const ConstView uf = store_["f_u"].view();
+    // The Shields number: the mixture's shear stress on the interface, mu_f phi_f du_f/dx3 +
+    // mu_s phi_s du_s/dx3 (each column's, at the y face nearest its crossing, x-averaged), over the
+    // apparent weight of a grain per area (rho_s - rho_f) g d_p.
+    const ConstView uf = store_["f_u"].view(), us = store_["s_u"].view();
     double tau = 0;
     for (int i = 0; i < g.n[0]; ++i) {
       const int j = std::clamp(int(std::lround((y[std::size_t(i)] - g.lo[1]) / g.h[1])), 1, g.n[1] - 1);
-      const double phif = 1 - 0.5 * (phi(i, j - 1) + phi(i, j));
-      const double dudy = 0.5 * ((uf(i, j) - uf(i, j - 1)) + (uf(i + 1, j) - uf(i + 1, j - 1))) / g.h[1];
-      tau += m.mu_f * phif * dudy / g.n[0];
+      const double phis = 0.5 * (phi(i, j - 1) + phi(i, j)), ph = std::max(phis, cs_->options().phi_min);
+      auto ddy = [&](ConstView u) { return 0.5 * ((u(i, j) - u(i, j - 1)) + (u(i + 1, j) - u(i + 1, j - 1))) / g.h[1]; };
+      tau += (m.mu_f * (1 - phis) * ddy(uf) + chute::granular_viscosity(m, ph) * ph * ddy(us)) / g.n[0];
     }
     const double shields = std::fabs(tau) / ((m.rho_s - m.rho_f) * g_ * m.d_p);
     const double p_ref = 1e5;
@@ -532,6 +542,7 @@ class ChuteModel final : public Model {
   // The energy budget (J/m): gravity's accumulated work, its power at the current state, the least
   // E - W so far, the candidate's, and the bed's potential energy scale M g H for the floor.
   double work_ = 0, power_ = 0, budget_min_ = 0, cand_work_ = 0, cand_power_ = 0, cand_budget_ = 0, energy_scale_ = 1;
+  double cand_rise_ = 0, cand_rise_ratio_ = 0, budget_rise_max_ = 0, budget_rise_ratio_max_ = 0;  // over the run (not restored)
   std::string budget_problem_;
 };
 
