@@ -34,6 +34,7 @@ Schema chute_schema() {
   s.real("chute.phi_bed", 0.7, "1", "grain volume fraction of the bed at t = 0").range(0.0, 1.0, true, true);
   s.real("chute.perturbation", 0.2, "1", "amplitude of the bed's sinusoidal top, as a fraction of bed_height (the paper: 1/5)").range(0.0, 1.0);
   s.real("chute.perturbation_wavelength", 0.0, "m", "wavelength of that sinusoid; 0: the domain's length l").non_negative();
+  s.real("chute.perturbation_phase", 0.0, "rad", "phase of that sinusoid: the bed's top is h (1 + A sin(2 pi x / lambda + phase))");
   s.real("chute.rho_s", 2200.0, "kg/m^3", "grain material density (sand)").positive();
   s.real("chute.rho_f", 1000.0, "kg/m^3", "fluid density (water)").positive();
   s.real("chute.mu_f", 1e-3, "Pa s", "fluid viscosity").positive();
@@ -114,8 +115,10 @@ class ChuteModel final : public Model {
     amplitude_ = scene.get_real("chute.perturbation") * h_;
     wavelength_ = scene.get_real("chute.perturbation_wavelength");
     if (wavelength_ == 0.0) wavelength_ = grid_.hi[0] - grid_.lo[0];
+    phase_ = scene.get_real("chute.perturbation_phase");
     if (h_ + amplitude_ >= grid_.hi[1] - grid_.lo[1]) scene.error("chute.perturbation", "the perturbed bed reaches the top of the domain");
     t_ref_ = std::sqrt(h_ / g_);
+    // The column's weight per length (bed and water, over the whole height) times h [J/m].
     energy_scale_ = (m.rho_s * phi_bed_ + m.rho_f) * (grid_.hi[0] - grid_.lo[0]) * (grid_.hi[1] - grid_.lo[1]) * g_ * h_;
     u_ref_ = std::sqrt(g_ * h_);
     cfl_ = scene.get_real("time.cfl");
@@ -153,13 +156,13 @@ class ChuteModel final : public Model {
   void initialise() override {
     const Grid g = grid_;
     const View phi = store_["s_phi"].view();
-    const double h = h_, A = amplitude_, lam = wavelength_, pb = phi_bed_;
+    const double h = h_, A = amplitude_, lam = wavelength_, pb = phi_bed_, ph0 = phase_;
     // The cell's share below y = lo + h + A sin(2 pi x / lambda), integrated over 16 points in x.
     parallel_for("chute_initial", cell_box(g.n), [=](int i, int j, int) {
       double f = 0;
       for (int s = 0; s < 16; ++s) {
         const double x = g.face(0, i) + (s + 0.5) / 16 * g.h[0];
-        const double top = g.lo[1] + h + A * std::sin(2 * pi * (x - g.lo[0]) / lam);
+        const double top = g.lo[1] + h + A * std::sin(2 * pi * (x - g.lo[0]) / lam + ph0);
         f += std::clamp((top - g.face(1, j)) / g.h[1], 0.0, 1.0) / 16;
       }
       phi(i, j) = pb * f;
@@ -187,12 +190,30 @@ class ChuteModel final : public Model {
     // the checkpoint's time (restore_reals brings it), drop any written after.
   }
   std::map<std::string, double> checkpoint_reals() const override {
-    return {{"t", t_now_}, {"gravity_work", work_}, {"budget_min", budget_min_}};
+    return {{"t", t_now_},
+            {"gravity_work", work_},
+            {"budget_min", budget_min_},
+            {"budget_rise_max", budget_rise_max_},
+            {"budget_rise_ratio_max", budget_rise_ratio_max_},
+            {"mass_s0", mass_s0_},
+            {"unconverged", double(unconverged_)},
+            {"worst_iterations", double(worst_iterations_)}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
-    if (auto it = r.find("t"); it != r.end()) t_now_ = it->second;
-    if (auto it = r.find("gravity_work"); it != r.end()) work_ = it->second;
-    if (auto it = r.find("budget_min"); it != r.end()) budget_min_ = it->second;
+    auto get = [&](const char* k, double& v) {
+      if (auto it = r.find(k); it != r.end()) v = it->second;
+    };
+    get("t", t_now_);
+    get("gravity_work", work_);
+    get("budget_min", budget_min_);
+    get("budget_rise_max", budget_rise_max_);
+    get("budget_rise_ratio_max", budget_rise_ratio_max_);
+    get("mass_s0", mass_s0_);  // the initial state's, perturbations included
+    double u = double(unconverged_), w = double(worst_iterations_);
+    get("unconverged", u);
+    get("worst_iterations", w);
+    unconverged_ = (long long)u;
+    worst_iterations_ = int(w);
     power_ = cs_->energy(false).gravity_power;
     read_back_series();
     next_diag_ = next_sample_time(t_now_);
@@ -225,7 +246,7 @@ class ChuteModel final : public Model {
     cand_power_ = e.gravity_power;
     cand_work_ = work_ + 0.5 * dt * (power_ + e.gravity_power);
     cand_budget_ = e.ke_s + e.ke_f - cand_work_;
-    // (The floor, 1e-4 of the bed's potential energy scale M g h, covers the first steps from rest,
+    // (The floor, 1e-4 of the column's potential energy scale M g h, covers the first steps from rest,
     // where the energies are small and the splitting's error is a few percent of them: 0.0019 J/m
     // at the first step on 500 x 100, against 800 J/m that an explicit viscosity creates by its
     // second step on 50 x 10.)
@@ -269,8 +290,7 @@ class ChuteModel final : public Model {
   }
   double reference_scale(const std::string& f) const override {
     if (f == "s_phi") return 1.0;
-    if (f == "f_p" || f == "s_pi")
-      return cs_->options().mixture.rho_s * g_ * (grid_.hi[1] - grid_.lo[1]) * std::max(1.0, t_ref_);
+    if (f == "f_p" || f == "s_pi") return cs_->options().mixture.rho_s * g_ * (grid_.hi[1] - grid_.lo[1]);  // [Pa]
     // The water above the bed accelerates freely down the slope: g sin a t_end.
     return u_ref_ + g_ * std::sin(angle_) * t_end_;
   }
@@ -355,13 +375,13 @@ class ChuteModel final : public Model {
     scratch.add("s_phi", "1");
     const Grid g = grid_;
     const View phi = scratch["s_phi"].view();
-    const double h = h_, A = amplitude_, lam = wavelength_, pb = phi_bed_;
+    const double h = h_, A = amplitude_, lam = wavelength_, pb = phi_bed_, ph0 = phase_;
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         double f = 0;
         for (int s = 0; s < 16; ++s) {
           const double x = g.face(0, i) + (s + 0.5) / 16 * g.h[0];
-          const double top = g.lo[1] + h + A * std::sin(2 * pi * (x - g.lo[0]) / lam);
+          const double top = g.lo[1] + h + A * std::sin(2 * pi * (x - g.lo[0]) / lam + ph0);
           f += std::clamp((top - g.face(1, j)) / g.h[1], 0.0, 1.0) / 16;
         }
         phi(i, j) = pb * f;
@@ -413,16 +433,17 @@ class ChuteModel final : public Model {
     if (mode.amplitude < 1e-6 * h_) mode.wavelength = 0.0;  // a flat interface has none
     double mean = 0;
     for (double v : y) mean += v / double(y.size());
-    // The Shields number: the mixture's shear stress on the interface, mu_f phi_f du_f/dx3 +
-    // mu_s phi_s du_s/dx3 (each column's, at the y face nearest its crossing, x-averaged), over the
-    // apparent weight of a grain per area (rho_s - rho_f) g d_p.
+    // The Shields number: the mixture's shear stress on the interface, (mu_f phi_f) du_f/dx3 +
+    // (mu_s phi_s) du_s/dx3 with the corner viscosities the scheme itself uses (harmonic means),
+    // at the row of corners nearest each column's crossing, x-averaged; over the apparent weight of
+    // a grain per area (rho_s - rho_f) g d_p.
     const ConstView uf = store_["f_u"].view(), us = store_["s_u"].view();
+    const ConstView musk = store_["c_musk"].view(), mufk = store_["c_mufk"].view();
     double tau = 0;
     for (int i = 0; i < g.n[0]; ++i) {
       const int j = std::clamp(int(std::lround((y[std::size_t(i)] - g.lo[1]) / g.h[1])), 1, g.n[1] - 1);
-      const double phis = 0.5 * (phi(i, j - 1) + phi(i, j)), ph = std::max(phis, cs_->options().phi_min);
-      auto ddy = [&](ConstView u) { return 0.5 * ((u(i, j) - u(i, j - 1)) + (u(i + 1, j) - u(i + 1, j - 1))) / g.h[1]; };
-      tau += (m.mu_f * (1 - phis) * ddy(uf) + chute::granular_viscosity(m, ph) * ph * ddy(us)) / g.n[0];
+      for (int c = i; c <= i + 1; ++c)
+        tau += 0.5 * (mufk(c, j) * (uf(c, j) - uf(c, j - 1)) + musk(c, j) * (us(c, j) - us(c, j - 1))) / g.h[1] / g.n[0];
     }
     const double shields = std::fabs(tau) / ((m.rho_s - m.rho_f) * g_ * m.d_p);
     const double p_ref = 1e5;
@@ -528,7 +549,7 @@ class ChuteModel final : public Model {
   Grid grid_;
   FieldStore store_;
   std::unique_ptr<ChuteStepper> cs_;
-  double phi_bed_ = 0.7, angle_ = 0, g_ = 9.81, h_ = 0.115, amplitude_ = 0, wavelength_ = 1, t_ref_ = 1, u_ref_ = 1;
+  double phase_ = 0, phi_bed_ = 0.7, angle_ = 0, g_ = 9.81, h_ = 0.115, amplitude_ = 0, wavelength_ = 1, t_ref_ = 1, u_ref_ = 1;
   double cfl_ = 0.4, dt_fixed_ = 0, t_end_ = 1, diag_interval_ = 0.1, level_ = 0.35;
   std::vector<double> profile_times_;
   std::size_t next_profile_ = 0;
@@ -542,7 +563,7 @@ class ChuteModel final : public Model {
   // The energy budget (J/m): gravity's accumulated work, its power at the current state, the least
   // E - W so far, the candidate's, and the bed's potential energy scale M g H for the floor.
   double work_ = 0, power_ = 0, budget_min_ = 0, cand_work_ = 0, cand_power_ = 0, cand_budget_ = 0, energy_scale_ = 1;
-  double cand_rise_ = 0, cand_rise_ratio_ = 0, budget_rise_max_ = 0, budget_rise_ratio_max_ = 0;  // over the run (not restored)
+  double cand_rise_ = 0, cand_rise_ratio_ = 0, budget_rise_max_ = 0, budget_rise_ratio_max_ = 0;  // over the run
   std::string budget_problem_;
 };
 

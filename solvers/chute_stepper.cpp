@@ -224,10 +224,14 @@ void ChuteStepper::face_coefficients() {
   const View bsx = s_["c_bsx"].view(), bsy = s_["c_bsy"].view(), bfx = s_["c_bfx"].view(), bfy = s_["c_bfy"].view();
   const View mus = s_["c_mus"].view(), muf = s_["c_muf"].view(), musk = s_["c_musk"].view(), mufk = s_["c_mufk"].view();
   const int nx = g.n[0], ny = g.n[1];
-  // mu phi at every cell with its ghosts (phi's ghosts are filled): mu_s(phi^) phi^ and mu_f phi_f.
+  // mu phi at every cell with its ghosts (phi's ghosts are filled): mu_s(phi_s) phi_s and
+  // mu_f phi_f. The grains' viscosity is the one coefficient not floored: mu_s(phi_min) phi_min =
+  // 0.73 mu_f at 1e-3, and the trace grains, dragged along by the water, would lend the clear
+  // water that viscosity. A tiny positive value (1e-9 mu_f) keeps the solves' b > 0.
+  const double mu_tiny = 1e-9 * m.mu_f;
   parallel_for("chute_mu", rows(-2, nx + 2, -2, ny + 2), [=](int i, int j, int) {
-    const double p = std::max(phi(i, j), floor);
-    mus(i, j) = chute::granular_viscosity(m, p) * p;
+    const double p = std::max(phi(i, j), 0.0);
+    mus(i, j) = chute::granular_viscosity(m, p) * p + mu_tiny;
     muf(i, j) = m.mu_f * (1.0 - phi(i, j));
   });
   parallel_for("chute_mu_corner", rows(0, nx + 1, 0, ny + 1), [=](int i, int j, int) {

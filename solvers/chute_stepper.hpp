@@ -56,11 +56,13 @@
 // Viscosities at cell corners are harmonic means of the four cells (stress continuity across
 // the bed's top; kernels/chute_kernels.hpp says why not arithmetic).
 //
-// Where there are no grains (phi_s -> 0) their momentum equation degenerates; every granular
-// coefficient uses phi^ = max(phi_s, phi_min) (inertia, weight, buoyancy, drag, mu_s phi, the
-// projection's 1 / (rho_s phi)): the grains' velocity there is that of a dilute suspension of
-// phi_min, dragged by the fluid and settling. The transported phi_s itself is never floored.
-// (tests: chute.phi_floor_does_not_matter.)
+// Where there are no grains (phi_s -> 0) their momentum equation degenerates; the granular
+// coefficients use phi^ = max(phi_s, phi_min) (inertia, weight, buoyancy, drag, the projection's
+// 1 / (rho_s phi)): the grains' velocity there is that of a dilute suspension of phi_min, dragged
+// by the fluid and settling. Their viscosity mu_s(phi_s) phi_s is not floored (it would give the
+// clear water 0.73 mu_f more at phi_min = 1e-3). The transported phi_s itself is never floored.
+// (tests: chute.phi_floor_does_not_matter.) The grains' buoyancy -phi^ grad p_f uses p_f^n while
+// the fluid's force balance finds p_f of this step: a lag of one step.
 //
 // A step writes candidates only (every state field's "__next"); commit() swaps them in.
 
@@ -89,6 +91,8 @@ struct ChuteOptions {
                                               // bed's; a bounded scheme never exceeds it); 0: phi_c
   // Step ii) of the paper's algorithm: on faces where |grad phi_s| h > threshold, phi_s diffuses
   // conservatively over the step with diffusion number D dt / h^2 = strength (<= 1/4: bounded).
+  // The strength is per step, as the paper's regularisation is per step: its effect grows with
+  // the number of steps, so it does not converge as dt -> 0 (an option, off by default).
   bool regularise = false;
   double regularisation_threshold = 0.2, regularisation_strength = 0.1;
   Reconstruction phi_transport = Reconstruction::minmod;
@@ -110,8 +114,9 @@ class ChuteStepper {
   // step of dt whose velocities and phi_s are then put back.
   void prepare(double dt);
 
-  // Largest dt at CFL number cfl (advective: the larger of both phases' face speeds over h, with
-  // the explicit limits of whatever is explicit), naming the binding limit.
+  // Largest dt at CFL number cfl (advective: the larger of both phases' face speeds over h) and the
+  // fluid's explicit viscous limit, naming the binding one. The grains' explicit viscosity and drag
+  // options are deliberately not limited (they are there to show the failure).
   double stable_dt(double cfl, std::string& limit) const;
   void step(double dt);
   void commit();
@@ -137,8 +142,8 @@ class ChuteStepper {
   void restored();
 
   // Cell-centred velocities (averages of the two faces) into the fields s_uc, s_vc, f_uc, f_vc,
-  // the fluid-minus-grain differences du = f_uc - s_uc, and p_s = p_f + Pi / phi_s (where phi_s >
-  // phi_min, else p_f): what snapshots and diagnostics read.
+  // the grain-minus-fluid differences du = s_uc - f_uc (the paper's Delta u = u_s1 - u_f1), and
+  // p_s = p_f + Pi / phi_s (where phi_s > phi_min, else p_f): what snapshots and diagnostics read.
   void cell_fields();
   // The configuration stress components Gamma phi_x^2, Gamma phi_x phi_y, Gamma phi_y^2 [Pa] at
   // cell centres into s_cxx, s_cxy, s_cyy.

@@ -4,12 +4,13 @@
 // each phase,
 //   m_s du_s/dt = d/dz(mu_s phi^ du_s/dz) + delta (u_f - u_s) + m_s g sin a,    m_s = rho_s phi^
 //   m_f du_f/dt = d/dz(mu_f phi_f du_f/dz) - delta (u_f - u_s) + m_f g sin a,   m_f = rho_f phi_f
-// (phi^ = max(phi_s, phi_min), as in solvers/chute_stepper.hpp). Written separately from the 2-D
-// solver and unlike it: cell-centred in z, harmonic face means of the viscosities (the 2-D grid
-// averages arithmetically at corners), Crank-Nicolson in time with the drag coupled into the same
-// linear system (the 2-D step splits it off and relaxes it exactly), delta from the slip
-// extrapolated to the half step, and the block-tridiagonal system (2 x 2 Eigen blocks) solved
-// directly each step.
+// (phi^ = max(phi_s, phi_min) except in the viscosity, as in solvers/chute_stepper.hpp). Written
+// separately from the 2-D solver: cell-centred in z; Crank-Nicolson in time (the 2-D step is
+// backward Euler); the drag coupled into the same linear system with delta from the slip
+// extrapolated to the half step (the 2-D step splits it off and relaxes it exactly); the
+// block-tridiagonal system (2 x 2 Eigen blocks) solved directly each step. Its face viscosities
+// are harmonic means, which for a flat bed are what the 2-D grid's harmonic corner means give:
+// the space discretisation of the shear is the same, the time integration and the coupling not.
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -45,7 +46,7 @@ struct FlatBed1D {
     for (int k = 0; k < n; ++k) {
       ms[std::size_t(k)] = m.rho_s * ph(k);
       mf[std::size_t(k)] = m.rho_f * (1 - phi[std::size_t(k)]);
-      cs[std::size_t(k)] = chute::granular_viscosity(m, ph(k)) * ph(k);
+      cs[std::size_t(k)] = chute::granular_viscosity(m, phi[std::size_t(k)]) * phi[std::size_t(k)] + 1e-9 * m.mu_f;
       cf[std::size_t(k)] = m.mu_f * (1 - phi[std::size_t(k)]);
     }
     // Face conductances mu / dz^2 per volume: interior faces harmonic; walls at half a cell.

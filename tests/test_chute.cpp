@@ -181,18 +181,19 @@ TEST_CASE("chute.mass_conserved_and_phi_bounded") {
   const auto& r = c.ran.results;
   MESSAGE("mass change: grains " << r.at("mass_s_change_relative") << ", fluid " << r.at("mass_f_change_relative") << "; phi in ["
                                  << r.at("phi_min_over_run") << ", " << r.at("phi_max_over_run") << "] over " << r.at("steps") << " steps");
-  CHECK(std::fabs(r.at("mass_s_change_relative")) < 1e-13);
-  CHECK(std::fabs(r.at("mass_f_change_relative")) < 1e-13);
+  CHECK(std::fabs(r.at("mass_s_change_relative")) < 1e-14);
+  CHECK(std::fabs(r.at("mass_f_change_relative")) < 1e-14);  // rho_f (V - sum phi_s V): the same sum
   CHECK(r.at("phi_min_over_run") >= -1e-9);
   CHECK(r.at("phi_max_over_run") <= 0.7 + 1e-9);
   CHECK(c.phi_hi > 0.6);  // the bed is still there
 }
 
 TEST_CASE("chute.phi_floor_does_not_matter") {
-  // The flat bed with phi_min = 1e-3 and 1e-5 against 1e-6: the floor's effect is far below the
-  // discretisation error measured above (0.06 in the grains at 80 rows). Measured: 1e-3 moves the
-  // bed's grains by 3.6e-4 and the fluid by 4.4e-5 (mean) of their largest, 1e-5 by 4e-8 and 3e-9.
-  // (With an arithmetic corner mean of mu_s phi, 1e-3 moved the grains by 1.6 %.)
+  // The flat bed with phi_min = 1e-3 (the default) and 1e-5 against 1e-6: the floor's effect is
+  // far below the discretisation error measured above (0.06 in the grains at 80 rows). Measured:
+  // 1e-3 moves the bed's grains by 5e-10 and the fluid by 2e-8 (mean) of their largest, 1e-5 by
+  // 5e-12 and 2e-10. (With the grains' viscosity floored too, mu_s(phi_min) phi_min = 0.73 mu_f lent
+  // the clear water, 1e-3 moved the grains by 3.6e-4; with arithmetic corner means, by 1.6 %.)
   const std::string text = chute_text(4, 40);
   const std::vector<std::string> common = {"chute.perturbation=0", "time.t_end=0.4", "time.dt=0.002"};
   auto with = [&](const std::string& floor) {
@@ -218,10 +219,10 @@ TEST_CASE("chute.phi_floor_does_not_matter") {
   const auto d3 = differences(with("1e-3")), d5 = differences(with("1e-5"));
   MESSAGE("against phi_min = 1e-6: 1e-3 changes the bed's grains by " << d3.first << " and the fluid by " << d3.second
                                                                       << " (mean); 1e-5 by " << d5.first << " and " << d5.second);
-  CHECK(d3.first < 1e-3);
-  CHECK(d3.second < 1e-4);
-  CHECK(d5.first < 1e-6);
-  CHECK(d5.second < 1e-7);
+  CHECK(d3.first < 5e-9);
+  CHECK(d3.second < 2e-7);
+  CHECK(d5.first < 5e-11);
+  CHECK(d5.second < 2e-9);
 }
 
 TEST_CASE("chute.diagnostics_measure_what_they_name") {
@@ -250,9 +251,11 @@ TEST_CASE("chute.diagnostics_measure_what_they_name") {
 TEST_CASE("chute.flat_bed_normal_balance") {
   // Across a flat bed nothing moves normally, so the projections must find the statics: the fluid
   // pressure hydrostatic, dp_f/dy = -rho_f g cos a, and the grains' contact pressure Pi carrying
-  // their buoyant weight, dPi/dy = -(rho_s - rho_f) phi^ g cos a (the buoyancy is the phi grad p_f
-  // the grains feel; the configuration stress only redistributes Pi across the interface, its
-  // normal component vanishing at both walls). Checked face by face and over the column.
+  // their buoyant weight less the configuration stress's normal force, face by face:
+  //   dPi/dy = -(rho_s - rho_f) phi^ g cos a - d(Gamma phi_y^2)/dy,   Gamma = k2 rho_s phi
+  // (the buoyancy is the phi grad p_f the grains feel; at the one-cell interface the configuration
+  // term is as large as the weight of a cell of bed, so a sign slip in either term fails here).
+  // Over the column the configuration stress, zero at both walls, cancels.
   const auto out = test::scratch_dir("chute_statics");
   LoadedScene l = load_scene(parse_scene_text(chute_text(4, 20), "test.toml", {"chute.perturbation=0", "time.t_end=0.05"}));
   RunOptions opt;
@@ -262,21 +265,69 @@ TEST_CASE("chute.flat_bed_normal_balance") {
   FieldStore& s = l.model->fields();
   const Grid g = s.grid();
   const ConstView p = s["f_p"].view(), Pi = s["s_pi"].view(), phi = s["s_phi"].view();
-  const double gc = 9.81 * std::cos(pi / 6), dy = g.h[1];
-  double worst_p = 0, worst_pi = 0, column = 0;
+  const double gc = 9.81 * std::cos(pi / 6), dy = g.h[1], k2rs = 4e-5 * 2200;
+  auto T33 = [&](int j) {
+    const double up = j + 1 < g.n[1] ? phi(1, j + 1) : phi(1, j), dn = j > 0 ? phi(1, j - 1) : phi(1, j);
+    const double py = (up - dn) / (2 * dy);
+    return k2rs * phi(1, j) * py * py;
+  };
+  double worst_p = 0, worst_pi = 0, column = 0, conf_max = 0;
   for (int j = 0; j + 1 < g.n[1]; ++j) {
     const double dp = (p(1, j + 1) - p(1, j)) / dy;
     worst_p = std::max(worst_p, std::fabs(dp / (-1000 * gc) - 1));
     const double ph = std::max(0.5 * (phi(1, j) + phi(1, j + 1)), 1e-3);  // the default phi_min
     column += 1200 * ph * gc * dy;
-    if (j + 2 < 0.115 / dy) worst_pi = std::max(worst_pi, std::fabs((Pi(1, j + 1) - Pi(1, j)) / dy / (-1200 * ph * gc) - 1));
+    const double conf = -(T33(j + 1) - T33(j)) / dy;
+    conf_max = std::max(conf_max, std::fabs(conf));
+    const double expect = -1200 * ph * gc + conf;
+    worst_pi = std::max(worst_pi, std::fabs((Pi(1, j + 1) - Pi(1, j)) / dy - expect) / (1200 * 0.7 * gc));
   }
   const double drop = Pi(1, 0) - Pi(1, g.n[1] - 1);
-  MESSAGE("hydrostatic p_f to " << worst_p << "; dPi/dy inside the bed to " << worst_pi << "; Pi's drop over the column "
-                                << drop << " Pa against the buoyant weight " << column << " Pa");
-  CHECK(worst_p < 1e-10);
-  CHECK(worst_pi < 1e-10);
-  CHECK(drop == test::near(column).epsilon(1e-10));
+  MESSAGE("hydrostatic p_f to " << worst_p << "; dPi/dy to " << worst_pi << " of the bed's buoyant weight (the configuration term "
+                                << conf_max / (1200 * 0.7 * gc) << " of it at the interface); Pi's drop over the column " << drop
+                                << " Pa against the buoyant weight " << column << " Pa");
+  CHECK(conf_max > 0.05 * 1200 * 0.7 * gc);  // not negligible here: a sign slip would fail the next check by 1e10
+  CHECK(worst_p < 1e-12);
+  CHECK(worst_pi < 1e-11);
+  CHECK(drop == test::near(column).epsilon(1e-11));
+}
+
+TEST_CASE("chute.shifted_bed_gives_shifted_fields") {
+  // The perturbed bed with its sinusoid shifted by two cells (phase 2 pi 2/50): after 0.5 s every
+  // field is the unshifted run's moved by two cells, to round-off. Periodic indexing, ghosts and the
+  // x-derivatives of every term (advection, cross derivatives, buoyancy along x, the configuration
+  // stress) are then the same at every column; a slip at the seam would break it.
+  const std::string text = chute_text(50, 10);
+  auto fields = [&](const std::string& phase, const std::string& name) {
+    const auto out = test::scratch_dir(name);
+    LoadedScene l = load_scene(parse_scene_text(text, "test.toml", {"time.t_end=0.5", "chute.perturbation_phase=" + phase}));
+    RunOptions opt;
+    opt.out_dir = out.string();
+    opt.quiet = true;
+    REQUIRE(run_scene(l, opt).code == exit_ok);
+    std::map<std::string, std::vector<double>> f;
+    FieldStore& s = l.model->fields();
+    for (const char* n : {"s_phi", "s_u", "s_v", "f_u", "f_v", "s_pi", "f_p"}) {
+      const ConstView v = s[n].view();
+      for (int j = 0; j < 10; ++j)
+        for (int i = 0; i < 50; ++i) f[n].push_back(v(i, j));
+    }
+    return f;
+  };
+  char phase[40];
+  std::snprintf(phase, sizeof phase, "%.17g", 2 * pi * 2 / 50);  // to_string's 6 digits would shift by 1e-6 rad
+  const auto a = fields("0.0", "chute_shift_a"), b = fields(phase, "chute_shift_b");
+  for (const auto& [name, va] : a) {
+    const auto& vb = b.at(name);
+    double diff = 0, big = 0;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 50; ++i) {
+        diff = std::max(diff, std::fabs(vb[std::size_t(j * 50 + i)] - va[std::size_t(j * 50 + (i + 2) % 50)]));
+        big = std::max(big, std::fabs(va[std::size_t(j * 50 + i)]));
+      }
+    MESSAGE(name << ": shifted by two cells to " << diff / big << " of its largest value");
+    CHECK(diff <= 1e-12 * big);
+  }
 }
 
 namespace {
@@ -357,7 +408,9 @@ TEST_CASE("chute.restart_ends_bit_for_bit_with_its_time_series") {
   CHECK(std::count(da.begin(), da.end(), '\n') > 40);
   CHECK(da == db);
   CHECK(text_of(dir / "full" / "profiles.csv") == text_of(dir / "split" / "profiles.csv"));
-  CHECK(full.results.at("mass_s_change_relative") == rest.results.at("mass_s_change_relative"));
+  for (const char* k : {"mass_s_change_relative", "energy_budget_rise_max", "energy_budget_rise_max_of_allowed", "worst_solve_iterations",
+                        "shields", "wavelength_over_h", "max_abs_dp_over_p_ref"})
+    CHECK(full.results.at(k) == rest.results.at(k));
 }
 
 TEST_CASE("chute.regularisation_smooths_conserves_and_bounds") {
