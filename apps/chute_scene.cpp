@@ -355,6 +355,7 @@ class ChuteModel final : public Model {
   struct Profile {
     double t;
     std::vector<double> phi, us, uf, p_f, dp;
+    std::vector<double> interface;  // x3 [m] of each column's phi_s = level crossing
   };
 
   // The first multiple of the diagnostics interval after t (the same arithmetic in a run and in
@@ -455,7 +456,7 @@ class ChuteModel final : public Model {
   void profile(double t) {
     const Grid g = grid_;
     Profile pr{t / t_ref_, chute_diag::row_mean(g, store_["s_phi"].view()), chute_diag::row_mean(g, store_["s_uc"].view()),
-               chute_diag::row_mean(g, store_["f_uc"].view()), chute_diag::row_mean(g, store_["f_p"].view()), {}};
+               chute_diag::row_mean(g, store_["f_uc"].view()), chute_diag::row_mean(g, store_["f_p"].view()), {}, {}};
     // Delta p = p_s - p_f = Pi / phi_s, averaged where there are grains.
     const ConstView Pi = store_["s_pi"].view(), phi = store_["s_phi"].view();
     pr.dp.assign(std::size_t(g.n[1]), 0.0);
@@ -469,6 +470,7 @@ class ChuteModel final : public Model {
         }
       pr.dp[std::size_t(j)] = c ? s / c : 0.0;
     }
+    pr.interface = chute_diag::interface_height(g, phi, level_);
     profiles_.push_back(std::move(pr));
   }
 
@@ -499,6 +501,14 @@ class ChuteModel final : public Model {
       profiles_.pop_back();
     }
     write_text_atomic(dir_ + "/profiles.csv", p.str());
+    // The interface x3(x1) at the profile times (x3 where phi_s crosses interface_level), in h.
+    std::ostringstream q;
+    q.precision(10);
+    q << "t,x1,x3\n";
+    for (const Profile& pr : profiles_)
+      for (std::size_t i = 0; i < pr.interface.size(); ++i)
+        q << pr.t << "," << (grid_.centre(0, int(i)) - grid_.lo[0]) / h_ << "," << (pr.interface[i] - grid_.lo[1]) / h_ << "\n";
+    write_text_atomic(dir_ + "/interface.csv", q.str());
   }
 
   // A resumed run: the rows of the folder's diagnostics.csv and profiles.csv up to the
@@ -536,13 +546,25 @@ class ChuteModel final : public Model {
       while (n < 7 && std::getline(ls, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
       std::getline(ls, cell, ',');
       if (n != 7 || v[0] > t_cut || cell != "time") continue;
-      if (profiles_.empty() || profiles_.back().t != v[0]) profiles_.push_back({v[0], {}, {}, {}, {}, {}});
+      if (profiles_.empty() || profiles_.back().t != v[0]) profiles_.push_back({v[0], {}, {}, {}, {}, {}, {}});
       Profile& pr = profiles_.back();
       pr.phi.push_back(v[2]);
       pr.us.push_back(v[3] * u_ref_);
       pr.uf.push_back(v[4] * u_ref_);
       pr.p_f.push_back(v[5] * 1e5);
       pr.dp.push_back(v[6] * 1e5);
+    }
+    std::ifstream iin(dir_ + "/interface.csv");
+    std::getline(iin, line);
+    while (std::getline(iin, line)) {
+      double v[3];
+      std::istringstream ls(line);
+      std::string cell;
+      int n = 0;
+      while (n < 3 && std::getline(ls, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
+      if (n != 3 || v[0] > t_cut) continue;
+      for (Profile& pr : profiles_)
+        if (pr.t == v[0]) pr.interface.push_back(grid_.lo[1] + v[2] * h_);
     }
   }
 

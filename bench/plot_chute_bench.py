@@ -60,4 +60,56 @@ if studies:
         ax.legend(fontsize=8)
     fig.savefig(os.path.join(out, "chute_studies.png"), dpi=110)
     plt.close(fig)
+# Fig. 10: u_s profiles at t = 43 t_ref for each angle; Fig. 11: phi_s at t = 43 for each k2
+# (the study runs' profiles.csv and the snapshot nearest t = 43).
+if studies:
+    import glob
+    import h5py
+    import numpy as np
+
+    t_ref = math.sqrt(0.115 / 9.81)
+    ang = [r for r in studies if r["study"] == "angle"]
+    if ang:
+        fig, ax = plt.subplots(figsize=(5.5, 4.4), constrained_layout=True)
+        for r in ang:
+            path = os.path.join(out, f"chute_angle_{r['value']}", "profiles.csv")
+            if not os.path.exists(path):
+                continue
+            rows_ = [q for q in csv.DictReader(open(path)) if q.get("at", "time") == "time"]
+            times = sorted({float(q["t"]) for q in rows_})
+            if not times:
+                continue
+            t43 = min(times, key=lambda t: abs(t - 43.0))
+            sel = [q for q in rows_ if float(q["t"]) == t43 and float(q["phi_s"]) >= 0.01]
+            ax.plot([float(q["u_s"]) for q in sel], [float(q["x3"]) for q in sel], label=f"a = {r['value']} deg (t = {t43:.1f})")
+        ax.set_xlabel("streamwise mean u_s1 [u_ref] (where the mean phi_s >= 0.01)")
+        ax.set_ylabel("x3 / h")
+        ax.legend(fontsize=8)
+        fig.savefig(os.path.join(out, "chute_fig10_angles.png"), dpi=110)
+        plt.close(fig)
+    k2 = [r for r in studies if r["study"] == "k2"]
+    if k2:
+        fig, axes = plt.subplots(len(k2), 1, figsize=(8, 1.9 * len(k2) + 0.5), squeeze=False, constrained_layout=True)
+        for ax, r in zip(axes.ravel(), k2):
+            files = sorted(glob.glob(os.path.join(out, f"chute_k2_{r['value']}", "snapshot_*.h5")))
+            best = None
+            for fpath in files:
+                with h5py.File(fpath, "r") as f:
+                    t = f.attrs["time"] / t_ref
+                    if best is None or abs(t - 43) < abs(best[0] - 43):
+                        best = (t, fpath)
+            if best is None:
+                ax.axis("off")
+                continue
+            with h5py.File(best[1], "r") as f:
+                phi = f["fields/s_phi"][...]
+                x, y = f["grid/x"][...] / 0.115, f["grid/y"][...] / 0.115
+            X, Y = np.meshgrid(x, y)
+            ax.contour(X, Y, phi, levels=np.linspace(0.05, 0.65, 7), cmap="viridis", linewidths=0.8)
+            ax.set_aspect("equal")
+            ax.set_title(f"k2 = {r['value']} m^4/s^2, t = {best[0]:.1f}", fontsize=9)
+            ax.set_ylabel("x3 / h")
+        axes.ravel()[-1].set_xlabel("x1 / h")
+        fig.savefig(os.path.join(out, "chute_fig11_k2.png"), dpi=110)
+        plt.close(fig)
 print(f"plot_chute_bench: charts in {out}")

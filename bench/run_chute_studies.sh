@@ -14,7 +14,7 @@ study() {  # study, value, sets...
   shift 2
   local name=chute_${s}_$v
   local rc=0
-  build/bin/slurry run scenes/chute.toml --threads 1 --set grid.n=[100,20] --set output.times=[] "$@" --out "$out/$name" \
+  build/bin/slurry run scenes/chute.toml --threads 1 --set grid.n=[100,20] "$@" --out "$out/$name" \
     > "$out/$name.log" 2>&1 || rc=$?
   local steps wall
   steps=$(awk -F, '$1 == "steps" {print $2}' "$out/$name/summary.csv" 2>/dev/null || echo "")

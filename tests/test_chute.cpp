@@ -186,6 +186,9 @@ TEST_CASE("chute.mass_conserved_and_phi_bounded") {
   CHECK(r.at("phi_min_over_run") >= -1e-9);
   CHECK(r.at("phi_max_over_run") <= 0.7 + 1e-9);
   CHECK(c.phi_hi > 0.6);  // the bed is still there
+  // The energy budget had margin over the whole run (a false alarm would stop real runs).
+  MESSAGE("energy budget: largest rise " << r.at("energy_budget_rise_max_of_allowed") << " of the allowed");
+  CHECK(r.at("energy_budget_rise_max_of_allowed") < 0.5);
 }
 
 TEST_CASE("chute.phi_floor_does_not_matter") {
@@ -366,6 +369,7 @@ TEST_CASE("chute.explicit_drag_fails_where_implicit_runs") {
   const RunOutcome im = run_outcome(text, {"time.t_end=0.3", "chute.d_p=1e-4"}, "chute_drag_im");
   MESSAGE("explicit: " << ex.message);
   CHECK(ex.code == exit_blowup);
+  CHECK(ex.message.find("energy budget") != std::string::npos);
   CHECK(im.code == exit_ok);
 }
 
@@ -408,6 +412,9 @@ TEST_CASE("chute.restart_ends_bit_for_bit_with_its_time_series") {
   CHECK(std::count(da.begin(), da.end(), '\n') > 40);
   CHECK(da == db);
   CHECK(text_of(dir / "full" / "profiles.csv") == text_of(dir / "split" / "profiles.csv"));
+  const std::string ia = text_of(dir / "full" / "interface.csv");
+  CHECK(std::count(ia.begin(), ia.end(), '\n') == 1 + 2 * 50);  // the two profile times, 50 columns
+  CHECK(ia == text_of(dir / "split" / "interface.csv"));
   for (const char* k : {"mass_s_change_relative", "energy_budget_rise_max", "energy_budget_rise_max_of_allowed", "worst_solve_iterations",
                         "shields", "wavelength_over_h", "max_abs_dp_over_p_ref"})
     CHECK(full.results.at(k) == rest.results.at(k));
