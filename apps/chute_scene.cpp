@@ -238,13 +238,16 @@ class ChuteModel final : public Model {
   void step(double t, double dt) override {
     cs_->step(dt);
     t_next_ = t + dt;
-    // The energy budget: gravity is the only source, so E - W (W its work, trapezoidal over the
-    // step) may only fall, up to 2 % of the energies in play. An unstable scheme (explicit
-    // viscosity or drag past its limit) that the adaptive step keeps from overflowing still
-    // creates energy, and is stopped here instead of running on silently.
+    // The energy budget: gravity and the configuration stress are the only sources, so E - W (E
+    // the kinetic energy, W the work of gravity, trapezoidal over the step, and of the configuration
+    // stress, which stores energy in the gradients of phi_s and gives it back) may only fall, up to
+    // 2 % of the energies in play. An unstable scheme (explicit viscosity or drag past
+    // its limit) that the adaptive step keeps from overflowing still creates energy, and is
+    // stopped here instead of running on silently.
     const auto e = cs_->energy(true);
     cand_power_ = e.gravity_power;
     cand_work_ = work_ + 0.5 * dt * (power_ + e.gravity_power);
+    cand_work_ += cs_->configuration_work(dt);
     cand_budget_ = e.ke_s + e.ke_f - cand_work_;
     // (The floor, 1e-4 of the column's potential energy scale M g h, covers the first steps from rest,
     // where the energies are small and the splitting's error is a few percent of them: 0.0019 J/m
@@ -256,7 +259,8 @@ class ChuteModel final : public Model {
     cand_rise_ratio_ = cand_rise_ / scale;
     if (cand_budget_ - budget_min_ > scale) {
       std::ostringstream o;
-      o << "the energy budget failed: kinetic energy " << e.ke_s + e.ke_f << " J/m against gravity's work " << cand_work_
+      o << "the energy budget failed: kinetic energy " << e.ke_s + e.ke_f << " J/m against the work of gravity and the configuration stress "
+        << cand_work_
         << " J/m, E - W " << cand_budget_ - budget_min_ << " J/m above its least value (allowed: 2 % of the energies, " << scale
         << " J/m): the scheme creates energy (an explicit term past its stability limit?)";
       budget_problem_ = o.str();

@@ -55,7 +55,7 @@ def field_maps(name, key, label, scale=1.0, cmap="viridis", symmetric=False, con
     if not vals:
         plt.close(fig)
         return
-    lim = max(float(np.max(np.abs(v))) for v in vals)
+    lim = max(float(np.nanmax(np.abs(v))) for v in vals)
     for ax, s in zip(axes, panels):
         q = s[key] / scale
         X, Y = np.meshgrid(s["x"], s["y"])
@@ -104,20 +104,24 @@ prof_path = os.path.join(run, "profiles.csv")
 if os.path.exists(prof_path):
     rows = list(csv.DictReader(open(prof_path)))
     times = sorted({float(r["t"]) for r in rows})
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), constrained_layout=True)
     for t in times:
-        sel = [r for r in rows if float(r["t"]) == t]
+        sel = [r for r in rows if float(r["t"]) == t and r.get("at", "time") in ("time", "end")]
         z = [float(r["x3"]) for r in sel]
-        # u_s where the streamwise mean holds grains (phi_s >= 0.01): above, it is the floored phase's.
-        zs = [float(r["x3"]) for r in sel if float(r["phi_s"]) >= 0.01]
-        axes[0].plot([float(r["u_s"]) for r in sel if float(r["phi_s"]) >= 0.01], zs, label=f"t = {t:.1f}")
-        axes[1].plot([float(r["phi_s"]) for r in sel], z, label=f"t = {t:.1f}")
-    axes[0].set_xlabel("streamwise mean u_s1 [u_ref] (where the mean phi_s >= 0.01)")
-    axes[1].set_xlabel("streamwise mean phi_s")
+        # u_s in the bed (mean phi_s >= 0.35, the paper's Fig. 3), and wherever the mean holds
+        # grains (>= 0.01: the entrained layer above too; beyond, u_s is the floored phase's).
+        for ax, lo in ((axes[0], 0.35), (axes[1], 0.01)):
+            keep = [r for r in sel if float(r["phi_s"]) >= lo]
+            ax.plot([float(r["u_s"]) for r in keep], [float(r["x3"]) for r in keep], label=f"t = {t:.1f}")
+        axes[2].plot([float(r["phi_s"]) for r in sel], z, label=f"t = {t:.1f}")
+    axes[0].set_xlabel("streamwise mean u_s1 [u_ref], in the bed (mean phi_s >= 0.35)")
+    axes[1].set_xlabel("streamwise mean u_s1 [u_ref] (mean phi_s >= 0.01)")
+    axes[2].set_xlabel("streamwise mean phi_s")
     for ax in axes:
         ax.set_ylabel("x3 / h")
-        ax.set_ylim(0, 2.0)
         ax.legend(fontsize=8)
+    axes[1].set_ylim(0, 2.0)
+    axes[2].set_ylim(0, 2.0)
     fig.savefig(os.path.join(out, "chute_fig3_profiles.png"), dpi=110)
     plt.close(fig)
 

@@ -621,8 +621,32 @@ double ChuteStepper::stable_dt(double cfl, std::string& limit) const {
       });
   double dt = rate > 0 ? cfl / rate : std::numeric_limits<double>::infinity();
   limit = "advective CFL";
-  // The fluid's explicit viscosity (nu_f = mu_f / rho_f; the normal part carries 2 mu).
+  // The configuration stress, explicit, acts across a steep interface like a surface tension
+  // sigma ~ Gamma |grad phi|^2 h (its stored energy per area): the capillary limit of Brackbill
+  // et al., dt < sqrt(rho_f h^3 / (2 pi sigma)), with the lightest phase's density. It binds only
+  // for large k2 (0.1 m^4/s^2: 8e-4 s on 100 x 20; at the paper's 4e-5, 0.04 s, never); past it
+  // the energy budget stops the run (k2 = 0.1 at the CFL step: at step 7).
   const double hmin = std::min(g.h[0], g.h[1]);
+  if (opt_.mixture.k2 > 0) {
+    const ConstView phi = s_["s_phi"].view();
+    const int nx = g.n[0], ny = g.n[1];
+    const double stiff = parallel_reduce(
+        "chute_conf_dt", cell_box(g.n), 0.0, [](double a, double b) { return std::max(a, b); },
+        [=](int i, int j, int) {
+          const double gx = (phi(i == nx - 1 ? 0 : i + 1, j) - phi(i == 0 ? nx - 1 : i - 1, j)) / (2 * g.h[0]);
+          const double gy = (phi(i, j == ny - 1 ? ny - 1 : j + 1) - phi(i, j == 0 ? 0 : j - 1)) / (2 * g.h[1]);
+          return phi(i, j) * (gx * gx + gy * gy);
+        });
+    const double sigma = opt_.mixture.k2 * opt_.mixture.rho_s * stiff * hmin;
+    if (sigma > 0) {
+      const double cap = std::sqrt(opt_.mixture.rho_f * hmin * hmin * hmin / (2 * pi * sigma));
+      if (cap < dt) {
+        dt = cap;
+        limit = "configuration stress (capillary)";
+      }
+    }
+  }
+  // The fluid's explicit viscosity (nu_f = mu_f / rho_f; the normal part carries 2 mu).
   const double visc = opt_.mixture.rho_f * hmin * hmin / (12.0 * opt_.mixture.mu_f);
   if (visc < dt) {
     dt = visc;
@@ -669,14 +693,14 @@ ChuteStepper::Energy ChuteStepper::energy(bool candidate) const {
   const ConstView phi = s_[std::string("s_phi") + sfx].view();
   const ConstView us = s_[std::string("s_u") + sfx].view(), vs = s_[std::string("s_v") + sfx].view(),
                   uf = s_[std::string("f_u") + sfx].view(), vf = s_[std::string("f_v") + sfx].view();
-  const int ny = g.n[1];
+  const int ny = g.n[1], nx = g.n[0];
   // Each cell owns its low x face and its low y face (the walls' y faces carry no velocity).
   const Energy e = parallel_reduce(
       "chute_energy", cell_box(g.n), Energy{0, 0, 0},
       [](Energy a, Energy b) { return Energy{a.ke_s + b.ke_s, a.ke_f + b.ke_f, a.gravity_power + b.gravity_power}; },
       [=](int i, int j, int) {
         const double V = g.cell_volume(i, j, 0);
-        const double px = 0.5 * (phi(i - 1 < 0 ? g.n[0] - 1 : i - 1, j) + phi(i, j));
+        const double px = 0.5 * (phi(i - 1 < 0 ? nx - 1 : i - 1, j) + phi(i, j));
         const double msx = m.rho_s * std::max(px, floor), mfx = m.rho_f * (1 - px);
         Energy r{0.5 * V * msx * us(i, j) * us(i, j), 0.5 * V * mfx * uf(i, j) * uf(i, j), V * gx * (msx * us(i, j) + mfx * uf(i, j))};
         if (j > 0 && j < ny) {
@@ -689,6 +713,24 @@ ChuteStepper::Energy ChuteStepper::energy(bool candidate) const {
         return r;
       });
   return e;
+}
+
+double ChuteStepper::configuration_work(double dt) const {
+  if (!(opt_.mixture.k2 > 0)) return 0.0;
+  const Grid g = g_;
+  const ConstView cxx = s_["s_cxx"].view(), cxy = s_["s_cxy"].view(), cyy = s_["s_cyy"].view();
+  const ConstView us = s_["s_u"].view(), vs = s_["s_v"].view(), un = s_["s_u__next"].view(), vn = s_["s_v__next"].view();
+  const int ny = g.n[1];
+  // The stress fields hold what predict() computed for this step (normal parts at cells, the
+  // shear part at corners); after commit() they are overwritten by the cell-centred output.
+  return dt * parallel_reduce(
+                  "chute_conf_work", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                  [=](int i, int j, int) {
+                    const double V = g.cell_volume(i, j, 0);
+                    double p = V * chute_mac::configuration_force_x(g, cxx, cxy, i, j) * 0.5 * (us(i, j) + un(i, j));
+                    if (j > 0 && j < ny) p += V * chute_mac::configuration_force_y(g, cyy, cxy, i, j) * 0.5 * (vs(i, j) + vn(i, j));
+                    return p;
+                  });
 }
 
 void ChuteStepper::cell_fields() {

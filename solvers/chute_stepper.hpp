@@ -134,6 +134,11 @@ class ChuteStepper {
     double ke_s, ke_f, gravity_power;
   };
   Energy energy(bool candidate) const;
+  // The work [J/m] the configuration stress did on the grains over the last step: its force at
+  // phi_s^{n+1} (as the step applied it) on the mean of the old and the candidate face velocities.
+  // It is not dissipative (it stores energy in the gradients of phi_s and gives it back), so the
+  // energy budget counts it as a source like gravity.
+  double configuration_work(double dt) const;
 
   // The worst solve of the last step.
   const SolveStats& last_stats() const { return worst_; }
