@@ -34,14 +34,15 @@ if cost or grid:
         ax.legend()
     if len(grid) >= 2:
         fine = grid[-1]
-        err = [abs(float(r["amplitude_over_h"]) - float(fine["amplitude_over_h"])) for r in grid[:-1]]
         wall = [float(r["wall_s"]) for r in grid[:-1]]
-        axes[2].loglog(wall, err, "o-", label="|amplitude - finest's| / h at t = 5 t_ref")
-        for r, w, e in zip(grid[:-1], wall, err):
-            axes[2].annotate(r["grid"], (w, e))
+        for key, mk, lab in (("interface_mean_over_h", "o-", "interface mean height"), ("amplitude_over_h", "s--", "wave amplitude")):
+            err = [abs(float(r[key]) - float(fine[key])) for r in grid[:-1]]
+            axes[2].loglog(wall, err, mk, label=f"|{lab} - {fine['grid']}'s| / h at t = 5 t_ref")
+            for r, w, e in zip(grid[:-1], wall, err):
+                axes[2].annotate(r["grid"], (w, e), fontsize=8)
         axes[2].set_xlabel("wall time [s]")
-        axes[2].set_ylabel("error against the finest grid")
-        axes[2].legend()
+        axes[2].set_ylabel("difference from the finest grid")
+        axes[2].legend(fontsize=8)
     fig.savefig(os.path.join(out, "chute_bench.png"), dpi=110)
     plt.close(fig)
 
