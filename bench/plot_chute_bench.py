@@ -70,7 +70,7 @@ if studies:
 
     t_ref = math.sqrt(0.115 / 9.81)
     ang = [r for r in studies if r["study"] == "angle"]
-    if ang:
+    if ang and any(os.path.exists(os.path.join(out, f"chute_angle_{r['value']}", "profiles.csv")) for r in ang):
         fig, ax = plt.subplots(figsize=(5.5, 4.4), constrained_layout=True)
         for r in ang:
             path = os.path.join(out, f"chute_angle_{r['value']}", "profiles.csv")
@@ -89,7 +89,7 @@ if studies:
         fig.savefig(os.path.join(out, "chute_fig10_angles.png"), dpi=110)
         plt.close(fig)
     k2 = [r for r in studies if r["study"] == "k2"]
-    if k2:
+    if k2 and any(glob.glob(os.path.join(out, f"chute_k2_{r['value']}", "snapshot_*.h5")) for r in k2):
         fig, axes = plt.subplots(len(k2), 1, figsize=(8, 1.9 * len(k2) + 0.5), squeeze=False, constrained_layout=True)
         for ax, r in zip(axes.ravel(), k2):
             files = sorted(glob.glob(os.path.join(out, f"chute_k2_{r['value']}", "snapshot_*.h5")))
