@@ -185,9 +185,9 @@ class ChuteModel final : public Model {
     steps_ = step;
     cs_->restored();
     after_commit(0.0);
-    mass_s0_ = initial_mass_s();
-    // The time series up to the checkpoint is in the folder's diagnostics.csv: keep its rows up to
-    // the checkpoint's time (restore_reals brings it), drop any written after.
+    // The initial grain mass, the time and the budget come back in restore_reals(); the time series
+    // up to the checkpoint is in the folder's diagnostics.csv: its rows up to the checkpoint's
+    // time are kept, any written after dropped.
   }
   std::map<std::string, double> checkpoint_reals() const override {
     return {{"t", t_now_},
@@ -374,24 +374,15 @@ class ChuteModel final : public Model {
     const double V = (grid_.hi[0] - grid_.lo[0]) * (grid_.hi[1] - grid_.lo[1]);
     return cs_->options().mixture.rho_f * (V - volume_integral(store_["s_phi"].view(), grid_));
   }
-  double initial_mass_s() {
-    // What initialise() puts in, on a scratch store (the state of a restart is loaded).
-    FieldStore scratch(grid_);
-    scratch.add("s_phi", "1");
-    const Grid g = grid_;
-    const View phi = scratch["s_phi"].view();
-    const double h = h_, A = amplitude_, lam = wavelength_, pb = phi_bed_, ph0 = phase_;
-    for (int j = 0; j < g.n[1]; ++j)
-      for (int i = 0; i < g.n[0]; ++i) {
-        double f = 0;
-        for (int s = 0; s < 16; ++s) {
-          const double x = g.face(0, i) + (s + 0.5) / 16 * g.h[0];
-          const double top = g.lo[1] + h + A * std::sin(2 * pi * (x - g.lo[0]) / lam + ph0);
-          f += std::clamp((top - g.face(1, j)) / g.h[1], 0.0, 1.0) / 16;
-        }
-        phi(i, j) = pb * f;
-      }
-    return cs_->options().mixture.rho_s * volume_integral(phi, grid_);
+  // The leading numeric cells of one CSV row into v (at most n); the cell after them goes to `rest`
+  // (the profiles' "at" column). Returns how many were read.
+  static int csv_numbers(const std::string& line, double* v, int n, std::string* rest = nullptr) {
+    std::istringstream ls(line);
+    std::string cell;
+    int k = 0;
+    while (k < n && std::getline(ls, cell, ',')) v[k++] = std::strtod(cell.c_str(), nullptr);
+    if (rest && !std::getline(ls, *rest, ',')) rest->clear();
+    return k;
   }
 
   void after_commit(double) {
@@ -526,14 +517,9 @@ class ChuteModel final : public Model {
     std::string line;
     std::getline(in, line);
     while (std::getline(in, line)) {
-      Row r{};
-      double* f[] = {&r.t, &r.mass_s, &r.mass_f, &r.max_dp, &r.max_du, &r.wavelength, &r.amplitude, &r.interface_mean,
-                     &r.ke_s, &r.ke_f, &r.shields, &r.us_max, &r.uf_max, &r.phi_lo, &r.phi_hi};
-      std::istringstream ls(line);
-      std::string cell;
-      int n = 0;
-      while (n < 15 && std::getline(ls, cell, ',')) *f[n++] = std::strtod(cell.c_str(), nullptr);
-      if (n == 15 && r.t <= t_cut) series_.push_back(r);
+      double v[15];
+      if (csv_numbers(line, v, 15) != 15 || v[0] > t_cut) continue;
+      series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14]});
     }
     if (!series_.empty()) {
       mass_f0_ = series_.front().mass_f;
@@ -544,12 +530,8 @@ class ChuteModel final : public Model {
     std::getline(pin, line);
     while (std::getline(pin, line)) {
       double v[7];
-      std::istringstream ls(line);
-      std::string cell;
-      int n = 0;
-      while (n < 7 && std::getline(ls, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
-      std::getline(ls, cell, ',');
-      if (n != 7 || v[0] > t_cut || cell != "time") continue;
+      std::string at;
+      if (csv_numbers(line, v, 7, &at) != 7 || v[0] > t_cut || at != "time") continue;
       if (profiles_.empty() || profiles_.back().t != v[0]) profiles_.push_back({v[0], {}, {}, {}, {}, {}, {}});
       Profile& pr = profiles_.back();
       pr.phi.push_back(v[2]);
@@ -562,11 +544,7 @@ class ChuteModel final : public Model {
     std::getline(iin, line);
     while (std::getline(iin, line)) {
       double v[3];
-      std::istringstream ls(line);
-      std::string cell;
-      int n = 0;
-      while (n < 3 && std::getline(ls, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
-      if (n != 3 || v[0] > t_cut) continue;
+      if (csv_numbers(line, v, 3) != 3 || v[0] > t_cut) continue;
       for (Profile& pr : profiles_)
         if (pr.t == v[0]) pr.interface.push_back(grid_.lo[1] + v[2] * h_);
     }

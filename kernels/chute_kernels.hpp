@@ -5,6 +5,8 @@
 // 2-D (k = 0). Every function reads ghosts (filled by the caller) and writes nothing. Each returns
 // a force density [N/m^3] or an acceleration [m/s^2] on one face, as its name says.
 
+#include <cmath>
+
 #include "core/field.hpp"
 #include "core/grid.hpp"
 #include "kernels/advection_kernels.hpp"
@@ -77,6 +79,19 @@ inline double advection_y(const Grid& g, ConstView u, ConstView v, int i, int j)
   const double flux = (ue * qe - uw * qw) / g.h[0] + (vn * qn - vs * qs) / g.h[1];
   const double out = (ue - uw) / g.h[0] + (vn - vs) / g.h[1];
   return -(flux - v(i, j) * out);
+}
+
+// The slip speed |u_s - u_f| on x face (i, j) and on y face (i, j): the face's own component and
+// the other one averaged from the four faces around (what the drag law's Re_p needs).
+inline double slip_x(ConstView us, ConstView vs, ConstView uf, ConstView vf, int i, int j) noexcept {
+  const double v = 0.25 * (vs(i - 1, j) + vs(i, j) + vs(i - 1, j + 1) + vs(i, j + 1) - vf(i - 1, j) - vf(i, j) - vf(i - 1, j + 1) -
+                           vf(i, j + 1));
+  return std::hypot(us(i, j) - uf(i, j), v);
+}
+inline double slip_y(ConstView us, ConstView vs, ConstView uf, ConstView vf, int i, int j) noexcept {
+  const double u = 0.25 * (us(i, j - 1) + us(i + 1, j - 1) + us(i, j) + us(i + 1, j) - uf(i, j - 1) - uf(i + 1, j - 1) - uf(i, j) -
+                           uf(i + 1, j));
+  return std::hypot(vs(i, j) - vf(i, j), u);
 }
 
 // The viscous force div(m (grad u + grad u^T) - 2/3 m div u I) [N/m^3] with m = mu phi at cells

@@ -305,43 +305,33 @@ void ChuteStepper::predict(double dt) {
       const double pf = 0.5 * (phi(i - 1, j) + phi(i, j)), ph = std::max(pf, floor);
       const double dpdx = (p(i, j) - p(i - 1, j)) / g.h[0];
       // Grains: the force densities over their inertia rho_s phi^.
-      const double L = chute_mac::normal_x(g, mus, musk, us, i, j);
       double Fs = -ph * dpdx - (Pi(i, j) - Pi(i - 1, j)) / g.h[0] + chute_mac::configuration_force_x(g, cxx, cxy, i, j) +
                   chute_mac::cross_x(g, musk, vs, i, j);
-      if (explicit_visc) Fs += L;
+      if (explicit_visc) Fs += chute_mac::normal_x(g, mus, musk, us, i, j);
       double Ff = -(1.0 - pf) * dpdx + chute_mac::normal_x(g, muf, mufk, uf, i, j) + chute_mac::cross_x(g, mufk, vf, i, j) +
                   chute_mac::dilatation_x(g, muf, uf, vf, i, j);
       if (explicit_drag) {
-        const double vsl = 0.25 * (vs(i - 1, j) + vs(i, j) + vs(i - 1, j + 1) + vs(i, j + 1) - vf(i - 1, j) - vf(i, j) -
-                                   vf(i - 1, j + 1) - vf(i, j + 1));
-        const double slip = std::hypot(us(i, j) - uf(i, j), vsl);
-        const double D = chute::drag_coefficient(m, ph, slip) * (uf(i, j) - us(i, j));
+        const double D = chute::drag_coefficient(m, ph, chute_mac::slip_x(us, vs, uf, vf, i, j)) * (uf(i, j) - us(i, j));
         Fs += D;
         Ff -= D;
       }
       sEu(i, j) = chute_mac::advection_x<r>(g, us, vs, i, j) + gx + Fs / msx(i, j);
-      (void)L;
       fEu(i, j) = chute_mac::advection_x<r>(g, uf, vf, i, j) + gx + Ff / mfx(i, j);
     });
     parallel_for("chute_predict_y", rows(0, nx, 1, ny), [=](int i, int j, int) {
       const double pf = 0.5 * (phi(i, j - 1) + phi(i, j)), ph = std::max(pf, floor);
       const double dpdy = (p(i, j) - p(i, j - 1)) / g.h[1];
-      const double L = chute_mac::normal_y(g, mus, musk, vs, i, j);
       double Fs = -ph * dpdy - (Pi(i, j) - Pi(i, j - 1)) / g.h[1] + chute_mac::configuration_force_y(g, cyy, cxy, i, j) +
                   chute_mac::cross_y(g, musk, us, i, j);
-      if (explicit_visc) Fs += L;
+      if (explicit_visc) Fs += chute_mac::normal_y(g, mus, musk, vs, i, j);
       double Ff = -(1.0 - pf) * dpdy + chute_mac::normal_y(g, muf, mufk, vf, i, j) + chute_mac::cross_y(g, mufk, uf, i, j) +
                   chute_mac::dilatation_y(g, muf, uf, vf, i, j);
       if (explicit_drag) {
-        const double usl = 0.25 * (us(i, j - 1) + us(i + 1, j - 1) + us(i, j) + us(i + 1, j) - uf(i, j - 1) - uf(i + 1, j - 1) -
-                                   uf(i, j) - uf(i + 1, j));
-        const double slip = std::hypot(vs(i, j) - vf(i, j), usl);
-        const double D = chute::drag_coefficient(m, ph, slip) * (vf(i, j) - vs(i, j));
+        const double D = chute::drag_coefficient(m, ph, chute_mac::slip_y(us, vs, uf, vf, i, j)) * (vf(i, j) - vs(i, j));
         Fs += D;
         Ff -= D;
       }
       sEv(i, j) = chute_mac::advection_y<r>(g, us, vs, i, j) + gy + Fs / msy(i, j);
-      (void)L;
       fEv(i, j) = chute_mac::advection_y<r>(g, uf, vf, i, j) + gy + Ff / mfy(i, j);
     });
   });
@@ -488,18 +478,14 @@ void ChuteStepper::drag_exchange(double dt) {
   const View tus = s_["s_Eu"].view(), tuf = s_["f_Eu"].view();
   parallel_for("chute_drag_x", rows(0, nx, 0, ny), [=](int i, int j, int) {
     const double ph = std::max(0.5 * (phi(i - 1, j) + phi(i, j)), floor);
-    const double vsl = 0.25 * (vs(i - 1, j) + vs(i, j) + vs(i - 1, j + 1) + vs(i, j + 1) - vf(i - 1, j) - vf(i, j) - vf(i - 1, j + 1) -
-                               vf(i, j + 1));
-    const double delta = chute::drag_coefficient(m, ph, std::hypot(us(i, j) - uf(i, j), vsl));
+    const double delta = chute::drag_coefficient(m, ph, chute_mac::slip_x(us, vs, uf, vf, i, j));
     const drag::Pair r = drag::exchange(us(i, j), uf(i, j), msx(i, j), mfx(i, j), delta, dt);
     tus(i, j) = r.us;
     tuf(i, j) = r.uf;
   });
   parallel_for("chute_drag_y", rows(0, nx, 1, ny), [=](int i, int j, int) {
     const double ph = std::max(0.5 * (phi(i, j - 1) + phi(i, j)), floor);
-    const double usl = 0.25 * (us(i, j - 1) + us(i + 1, j - 1) + us(i, j) + us(i + 1, j) - uf(i, j - 1) - uf(i + 1, j - 1) - uf(i, j) -
-                               uf(i + 1, j));
-    const double delta = chute::drag_coefficient(m, ph, std::hypot(vs(i, j) - vf(i, j), usl));
+    const double delta = chute::drag_coefficient(m, ph, chute_mac::slip_y(us, vs, uf, vf, i, j));
     const drag::Pair r = drag::exchange(vs(i, j), vf(i, j), msy(i, j), mfy(i, j), delta, dt);
     vs(i, j) = r.us;
     vf(i, j) = r.uf;
