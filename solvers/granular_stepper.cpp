@@ -155,6 +155,11 @@ void GranularStepper::fill_state_ghosts(const std::string& rho, const std::strin
     for (int i = opt_.outlet_lo; i < opt_.outlet_hi; ++i)
       for (int k = 0; k < g.n[2]; ++k) v(i, -1, k) = v(i, 0, k);
   }
+  if (has_solid_) {
+    impose_solid(vel);
+    for (int c = 0; c < nc_; ++c)
+      fill_ghosts(vw(vel[std::size_t(c)]), g, bc_, c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
+  }
 }
 
 // P, eta, zeta, lambda, c^2 = dP/drho at (rho, T), with ghosts.
@@ -178,6 +183,7 @@ void GranularStepper::properties(const std::string& rho_name, const std::string&
     lam(i, j, k) = fill * tr.lambda;
     c2(i, j, k) = granular::pressure_density_derivative(m, r, t);
   });
+  solid_property_ghosts();
   for (const char* n : {"P", "eta", "zeta", "lambda"}) fill_ghosts(vw(field(n)), g, bc_, FieldRole::scalar);
 }
 
@@ -199,11 +205,15 @@ void GranularStepper::momentum_forces() {
   }
   const ConstView Pf = cv(momentum_pressure());  // what accelerates the faces and cells
   const double floor = opt_.rho_floor;
+  const ConstView m = open_cells();
+  const bool masks = has_solid_;
   for (int d = 0; d < g.dim; ++d) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
     const View ef = vw(field("eta_" + xyz_name(d)));
     parallel_for("granular_face_eta", face_box(g.n, d), [=](int i, int j, int k) {
-      ef(i, j, k) = 0.5 * (eta(i - di, j - dj, k - dk) + eta(i, j, k));
+      // A solid's face is its wall: the viscosity of the grains beside it (the solid holds none).
+      const bool solid_lo = masks && m(i - di, j - dj, k - dk) < 0.5, solid_hi = masks && m(i, j, k) < 0.5;
+      ef(i, j, k) = solid_lo ? eta(i, j, k) : solid_hi ? eta(i - di, j - dj, k - dk) : 0.5 * (eta(i - di, j - dj, k - dk) + eta(i, j, k));
     });
     // The mean over the cell's interior faces in d (a wall face carries no pressure force of its own).
     const View acc = vw(acc_[std::size_t(d)]);
@@ -228,6 +238,7 @@ void GranularStepper::momentum_forces() {
         }
         if (!periodic && (f == 0 || f == n)) continue;
         const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;  // the face's low cell
+        if (masks && (m(li, lj, lk) < 0.5 || m(li + di, lj + dj, lk + dk) < 0.5)) continue;  // a solid's wall
         const double rf = std::max(0.5 * (rho(li, lj, lk) + rho(li + di, lj + dj, lk + dk)), floor);
         sum += rf * gd - (Pf(li + di, lj + dj, lk + dk) - Pf(li, lj, lk)) / h;
         mass += rf;
@@ -246,6 +257,102 @@ void GranularStepper::update_pressure() {
   parallel_for("granular_pressure", cell_box(g.n), [=](int i, int j, int k) { P(i, j, k) = granular::pressure(m, rho(i, j, k), T(i, j, k)); });
 }
 
+void GranularStepper::set_solid(const std::vector<unsigned char>& solid_cells, const std::vector<double>& omega_cells) {
+  const Grid g = s_.grid();
+  if (solid_cells.size() != g.cells() || !(omega_cells.empty() || omega_cells.size() == g.cells()))
+    throw std::invalid_argument("granular set_solid: one flag per cell, and one spin per cell or none");
+  bool spins = false;
+  for (std::size_t q = 0; q < omega_cells.size(); ++q) spins = spins || (solid_cells[q] && omega_cells[q] != 0.0);
+  if (spins && !opt_.swirl) throw std::invalid_argument("granular: a spinning solid needs the axisymmetric swirl");
+  if (!s_.has(field("open"))) s_.add(field("open"), "1");
+  for (double& v : s_[field("open")].storage()) v = 1.0;
+  const View m = vw(field("open"));
+  const unsigned char* sc = solid_cells.data();
+  parallel_for("granular_solid", cell_box(g.n), [=](int i, int j, int k) { m(i, j, k) = sc[g.cell_index(i, j, k)] ? 0.0 : 1.0; });
+  fill_ghosts(m, g, bc_, FieldRole::scalar);  // periodic ghosts see the solid across the seam
+  if (spins) {
+    if (!s_.has(field("solid_omega"))) s_.add(field("solid_omega"), "rad/s");
+    for (double& v : s_[field("solid_omega")].storage()) v = 0.0;
+    const View sp = vw(field("solid_omega"));
+    const double* oc = omega_cells.data();
+    parallel_for("granular_solid_spin", cell_box(g.n), [=](int i, int j, int k) {
+      const std::size_t q = g.cell_index(i, j, k);
+      sp(i, j, k) = sc[q] ? oc[q] : 0.0;
+    });
+    fill_ghosts(sp, g, bc_, FieldRole::scalar);
+  }
+  has_solid_ = true;
+  spinning_ = spins;
+  const View rho = vw(field("rho")), T = vw(field("T"));
+  const double Tf = opt_.T_floor;
+  parallel_for("granular_solid_empty", cell_box(g.n), [=](int i, int j, int k) {
+    if (m(i, j, k) < 0.5) {
+      rho(i, j, k) = 0.0;
+      T(i, j, k) = Tf;
+    }
+  });
+  impose_solid(vel_);
+}
+
+// A solid cell beside open ones is their ghost, as a domain wall's ghost is: the mean over its
+// open neighbours of the no-slip reflection 2 u_wall - u (u_wall = 0 in the plane, omega r at
+// the shared face as swirl), so that every stencil reaching into it (strain rates, the explicit
+// viscous remainders) sees the wall. Solid cells without open neighbours hold the solid's velocity.
+void GranularStepper::impose_solid(const std::vector<std::string>& vel) {
+  if (!has_solid_) return;
+  const Grid g = s_.grid();
+  const ConstView m = open_cells(), spin = spinning_ ? cv(field("solid_omega")) : ConstView{};
+  const bool spinning = spinning_;
+  for (int c = 0; c < nc_; ++c) {
+    const View v = vw(vel[std::size_t(c)]);
+    const bool swirl = c >= g.dim && spinning;
+    parallel_for("granular_impose_solid", cell_box(g.n), [=](int i, int j, int k) {
+      if (!(m(i, j, k) < 0.5)) return;
+      const double om = swirl ? spin(i, j, k) : 0.0;
+      double sum = 0.0;
+      int count = 0;
+      for (int e = 0; e < g.dim; ++e)
+        for (int side = 0; side < 2; ++side) {
+          const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0),
+                    nk = k + (e == 2 ? (side ? 1 : -1) : 0);
+          const int nn[3] = {ni, nj, nk};
+          if (nn[e] < 0 || nn[e] >= g.n[e] || !(m(ni, nj, nk) > 0.5)) continue;  // (the periodic seam: left out)
+          const double rf = e == 0 ? g.face(0, side ? i + 1 : i) : g.centre(0, i);
+          sum += 2.0 * om * rf - v(ni, nj, nk);
+          ++count;
+        }
+      v(i, j, k) = count > 0 ? sum / count : om * g.centre(0, i);
+    });
+  }
+}
+
+// The cell properties of a solid beside open cells: the mean of its open neighbours' (the zero
+// gradient a wall's ghost has), so that the gradient of eta across a solid's face is not the
+// jump to the solid's 0.
+void GranularStepper::solid_property_ghosts() {
+  if (!has_solid_) return;
+  const Grid g = s_.grid();
+  const ConstView m = open_cells();
+  for (const char* n : {"eta", "zeta", "lambda", "P"}) {
+    const View q = vw(field(n));
+    parallel_for("granular_solid_property", cell_box(g.n), [=](int i, int j, int k) {
+      if (!(m(i, j, k) < 0.5)) return;
+      double sum = 0.0;
+      int count = 0;
+      for (int e = 0; e < g.dim; ++e)
+        for (int side = 0; side < 2; ++side) {
+          const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0),
+                    nk = k + (e == 2 ? (side ? 1 : -1) : 0);
+          const int nn[3] = {ni, nj, nk};
+          if (nn[e] < 0 || nn[e] >= g.n[e] || !(m(ni, nj, nk) > 0.5)) continue;
+          sum += q(ni, nj, nk);
+          ++count;
+        }
+      q(i, j, k) = count > 0 ? sum / count : 0.0;
+    });
+  }
+}
+
 void GranularStepper::prepare() {
   const Grid g = s_.grid();
   fill_state_ghosts(field("rho"), field("T"), vel_);
@@ -255,9 +362,12 @@ void GranularStepper::prepare() {
     const View U = vw(faces_[std::size_t(d)]);
     const bool periodic = bc_.periodic(d);
     const int n = g.n[d];
+    const ConstView m = open_cells();
+    const bool masks = has_solid_;
     parallel_for("granular_initial_faces", face_box(g.n, d), [=](int i, int j, int k) {
       const int f = d == 0 ? i : d == 1 ? j : k;
-      U(i, j, k) = (!periodic && (f == 0 || f == n)) ? 0.0 : 0.5 * (v(i - di, j - dj, k - dk) + v(i, j, k));
+      const bool wall = (!periodic && (f == 0 || f == n)) || (masks && (m(i - di, j - dj, k - dk) < 0.5 || m(i, j, k) < 0.5));
+      U(i, j, k) = wall ? 0.0 : 0.5 * (v(i - di, j - dj, k - dk) + v(i, j, k));
     });
   }
   update_pressure();
@@ -338,6 +448,8 @@ void GranularStepper::predictor(double dt) {
     wall_velocity[std::size_t(f)] = b.velocity;
   }
   const std::array<bool, 6> coulomb = opt_.coulomb;
+  const ConstView open = open_cells(), spin = spinning_ ? cv(field("solid_omega")) : ConstView{};
+  const bool masks = has_solid_, spinning = spinning_;
   Solvers& sv = *solvers_;
   for (int d = 0; d < g.dim; ++d) {
     const ConstView ef = mu[d];
@@ -384,11 +496,26 @@ void GranularStepper::predictor(double dt) {
         wall_a += kcoef * A / V;
         wall_f += kcoef * A / V * target;
       }
+      // The faces of solids: no-slip walls moving with the solid (u_theta = omega r at the face).
+      if (masks && open(i, j, k) > 0.5)
+        for (int fc = 0; fc < 2 * g.dim; ++fc) {
+          const int e = fc / 2;
+          const bool high = fc % 2 == 1;
+          const int ni = i + (e == 0 ? (high ? 1 : -1) : 0), nj = j + (e == 1 ? (high ? 1 : -1) : 0),
+                    nk = k + (e == 2 ? (high ? 1 : -1) : 0);
+          if (!(open(ni, nj, nk) < 0.5)) continue;
+          const int fi = high && e == 0 ? i + 1 : i, fj = high && e == 1 ? j + 1 : j, fk = high && e == 2 ? k + 1 : k;
+          const double A = g.face_area(e, fi, fj, fk), kcoef = 2.0 * mu[e](fi, fj, fk) / g.h[e];
+          const double rf = e == 0 ? g.face(0, fi) : g.centre(0, i);
+          const double target = (c >= g.dim && spinning) ? spin(ni, nj, nk) * rf : 0.0;
+          wall_a += kcoef * A / V;
+          wall_f += kcoef * A / V * target;
+        }
       a(i, j, k) = rc / dt + win + viscous::hoop_coefficient(g, eta(i, j, k), kappa, i) + wall_a;
       f(i, j, k) = rc / dt * vc(i, j, k) + wq + force + rest + wall_f;
       out(i, j, k) = vc(i, j, k);
     });
-    sv.set(*sv.velocity[std::size_t(c)]);
+    sv.set(*sv.velocity[std::size_t(c)], open);
     track(sv.velocity[std::size_t(c)]->solve(out, f));
   }
   for (int c = 0; c < nc_; ++c)
@@ -403,6 +530,8 @@ void GranularStepper::face_velocities(double dt) {
   const ConstView rho = cv(field("rho")), P = cv(momentum_pressure());
   const double floor = opt_.rho_floor;
   const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  const ConstView m = open_cells();
+  const bool masks = has_solid_;
   for (int d = 0; d < g.dim; ++d) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
     const ConstView vs = cv(vstar_[std::size_t(d)]), acc = cv(acc_[std::size_t(d)]);
@@ -418,8 +547,8 @@ void GranularStepper::face_velocities(double dt) {
         U(i, j, k) = std::min(0.0, vs(i, 0, k) - dt * acc(i, 0, k) + dt * af);
         return;
       }
-      if (!periodic && (f == 0 || f == n)) {
-        U(i, j, k) = 0.0;
+      if ((!periodic && (f == 0 || f == n)) || (masks && (m(i - di, j - dj, k - dk) < 0.5 || m(i, j, k) < 0.5))) {
+        U(i, j, k) = 0.0;  // a wall, or a solid's face
         return;
       }
       const double rf = std::max(0.5 * (rho(i - di, j - dj, k - dk) + rho(i, j, k)), floor);
@@ -498,7 +627,7 @@ void GranularStepper::pressure_correction(double dt) {
     f(i, j, k) = -net_outflow(g, Fx, Fy, Fz, i, j, k) / (g.cell_volume(i, j, k) * dt);
     dP(i, j, k) = 0.0;
   });
-  sv.set(*sv.pressure);
+  sv.set(*sv.pressure, open_cells());
   // The solve also stops once the density error it leaves, |r| dt^2 per step (rms), is below
   // 1e-9 rho_cp: far below anything the mass balance resolves.
   sv.pressure->set_absolute_tolerance(1e-9 * opt_.material.rho_cp / (dt * dt) * sqrt_volume_);
@@ -511,8 +640,11 @@ void GranularStepper::pressure_correction(double dt) {
     const int n = g.n[d];
     const double h = g.h[d];
     const ConstView rf = cv(field("rhof_" + xyz_name(d)));
+    const ConstView m = open_cells();
+    const bool masks = has_solid_;
     parallel_for("granular_face_correct", face_box(g.n, d), [=](int i, int j, int k) {
       const int fi = d == 0 ? i : d == 1 ? j : k;
+      if (masks && (m(i - di, j - dj, k - dk) < 0.5 || m(i, j, k) < 0.5)) return;  // a solid's face stays closed
       if (d == 1 && fi == 0 && i >= olo && i < ohi) {
         U(i, j, k) = std::min(0.0, U(i, j, k) - dt * 2.0 * dP(i, 0, k) / (h * rf(i, 0, k)));
         return;
@@ -600,6 +732,8 @@ void GranularStepper::velocity_correction(double dt) {
     const double h = g.h[d];
     const ConstView rf = cv(field("rhof_" + xyz_name(d)));
     const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+    const ConstView m = open_cells();
+    const bool masks = has_solid_;
     parallel_for("granular_velocity_correct", cell_box(g.n), [=](int i, int j, int k) {
       const int cc[3] = {i, j, k};
       // Mass-weighted like the cells' accelerations (properties()): sum grad dP / sum rho_f.
@@ -613,6 +747,7 @@ void GranularStepper::velocity_correction(double dt) {
         }
         if (!periodic && (f == 0 || f == n)) continue;
         const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;
+        if (masks && (m(li, lj, lk) < 0.5 || m(li + di, lj + dj, lk + dk) < 0.5)) continue;
         sum += (dP(li + di, lj + dj, lk + dk) - dP(li, lj, lk)) / h;
         mass += rf(li + di, lj + dj, lk + dk);
       }
@@ -629,6 +764,7 @@ void GranularStepper::velocity_correction(double dt) {
       if (rn(i, j, k) < void_rho) out(i, j, k) = 0.0;
     });
   }
+  impose_solid(vnext_);
 }
 
 // The temperature step (see the header): one Helmholtz solve for T'.
@@ -719,7 +855,7 @@ void GranularStepper::temperature(double dt) {
     }
     out(i, j, k) = t;
   });
-  sv.set(*sv.temperature);
+  sv.set(*sv.temperature, open_cells());
   track(sv.temperature->solve(out, f));
   const ConstView Tn = out;
   const Extreme lo = parallel_reduce("granular_T_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,

@@ -56,7 +56,10 @@
 // velocity[2]), free_slip, axis, periodic; and a Coulomb-friction wall (a no_slip face named in
 // GranularOptions::coulomb) whose shear stress is min(no-slip stress, mu_w P). Walls are
 // adiabatic (no heat flux). An outlet: part of the face y_lo (the silo's orifice) where grains
-// leave with the velocity of the cell above (outflow only) and no pressure acts.
+// leave with the velocity of the cell above (outflow only) and no pressure acts. Solid cells
+// (set_solid: the mill's shaft and disks), optionally spinning about the axis: their faces are
+// no_slip walls moving with the solid (coupled cell by cell, 2 eta / h as the domain's walls),
+// closed to mass and heat, and the solid cells hold no grains.
 
 #include <array>
 #include <memory>
@@ -115,6 +118,11 @@ class GranularStepper {
   const std::vector<std::string>& candidates() const { return next_; }
   std::vector<std::pair<std::string, std::string>> monitored() const;
 
+  // Solid cells: solid_cells[g.cell_index(i, j, k)] != 0; omega_cells [rad/s] the spin of each
+  // (axisymmetric swirl only; empty: none spins). Grains in a solid cell are removed. Adds the
+  // fields prefix + "open" (1 open, 0 solid) and, if one spins, prefix + "solid_omega". Call
+  // before prepare().
+  void set_solid(const std::vector<unsigned char>& solid_cells, const std::vector<double>& omega_cells);
   // Face velocities from the initial cell velocities (U = mean of the two cells) and P.
   void prepare();
   // Advances into the candidates; commit() makes them current.
@@ -153,6 +161,10 @@ class GranularStepper {
   void velocity_correction(double dt);
   void temperature(double dt);
   void track(const SolveStats& st);
+  ConstView open_cells() const { return has_solid_ ? cv(field("open")) : ConstView{}; }
+  // The solids' velocity into the solid cells of `vel` (0 in the plane, omega r as swirl).
+  void impose_solid(const std::vector<std::string>& vel);
+  void solid_property_ghosts();
 
   FieldStore& s_;
   BoundarySet bc_;
@@ -164,6 +176,7 @@ class GranularStepper {
   GranularStepStats stats_;
   double sqrt_volume_ = 1;
   double closing_ = 0;      // the largest fraction of its gap to rho_cp a cell closed this pass
+  bool has_solid_ = false, spinning_ = false;
 };
 
 }  // namespace slurry
