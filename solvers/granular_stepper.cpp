@@ -379,6 +379,11 @@ void GranularStepper::track(const SolveStats& st) {
 }
 
 void GranularStepper::step(double dt) {
+  predict_momentum(dt);
+  finish(dt);
+}
+
+void GranularStepper::predict_momentum(double dt) {
   const profile::Scope scope("granular: step");
   problem_.clear();
   stats_ = GranularStepStats{};
@@ -386,6 +391,14 @@ void GranularStepper::step(double dt) {
   properties(field("rho"), field("T"));
   momentum_forces();
   predictor(dt);
+}
+
+void GranularStepper::finish(double dt) {
+  const Grid g = s_.grid();
+  impose_solid(vstar_);
+  for (int c = 0; c < nc_; ++c)
+    fill_ghosts(vw(vstar_[std::size_t(c)]), g, bc_,
+                c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
   face_velocities(dt);
   // The linearised equation of state underestimates the stiffening of the convex P(rho): a cell
   // that closes more than half its gap to rho_cp in one step is redone with the chord of P
@@ -402,7 +415,6 @@ void GranularStepper::step(double dt) {
   if (problem_.empty()) {
     temperature(dt);
   } else {
-    const Grid g = s_.grid();
     const ConstView T = cv(field("T"));
     const View Tn = vw(field("T__next"));
     parallel_for("granular_T_keep", cell_box(g.n), [=](int i, int j, int k) { Tn(i, j, k) = T(i, j, k); });

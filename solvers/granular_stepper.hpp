@@ -125,8 +125,13 @@ class GranularStepper {
   void set_solid(const std::vector<unsigned char>& solid_cells, const std::vector<double>& omega_cells);
   // Face velocities from the initial cell velocities (U = mean of the two cells) and P.
   void prepare();
-  // Advances into the candidates; commit() makes them current.
+  // Advances into the candidates; commit() makes them current. step() is predict_momentum()
+  // then finish(): a coupled model changes the predicted velocity predicted() in between (the
+  // drag pair with a fluid), and finish() takes it from there (faces, pressure, mass, T).
   void step(double dt);
+  void predict_momentum(double dt);
+  void finish(double dt);
+  const std::vector<std::string>& predicted() const { return vstar_; }
   void commit();
   // "" when the candidate is physical, else what is wrong and where (rho at or above rho_cp,
   // rho < 0, T < 0), in words.

@@ -252,12 +252,37 @@ void NsStepper::set_projection_source(const std::string& cell_field) {
   source_ = cell_field;
 }
 
-// The projection's coefficient: the caller's faces, or this phase's 1/rho.
+void NsStepper::set_projection_factor(const std::vector<std::string>& faces) {
+  const Grid& g = s_.grid();
+  if (!faces.empty() && faces.size() != std::size_t(g.dim))
+    throw std::invalid_argument("set_projection_factor: one face field per direction");
+  for (const auto& f : faces)
+    if (!s_.has(f)) throw std::invalid_argument("set_projection_factor: no field '" + f + "' in the store");
+  beta_factor_ = faces;
+  for (int d = 0; d < g.dim && !faces.empty(); ++d)
+    if (!s_.has(face_field("beta_eff_", d))) s_.add(face_field("beta_eff_", d), "m^3/kg");
+  set_projection_faces();
+}
+
+void NsStepper::set_stage_hook(StageHook hook) {
+  if (hook && opt_.bcg) throw std::invalid_argument("set_stage_hook: the Heun stages only (ns.bcg has one stage of its own)");
+  hook_ = std::move(hook);
+}
+
+// The projection's coefficient: the caller's faces, or this phase's 1/rho; times the factor.
 void NsStepper::set_projection_faces() {
   const Grid& g = s_.grid();
   ConstView b[3] = {};
   for (int d = 0; d < g.dim; ++d)
     b[d] = beta_external_.empty() ? s_[face_field("beta_", d)].cview() : s_[beta_external_[std::size_t(d)]].cview();
+  if (!beta_factor_.empty()) {
+    for (int d = 0; d < g.dim; ++d) {
+      const ConstView be = b[d], fac = s_[beta_factor_[std::size_t(d)]].cview();
+      const View out = s_[face_field("beta_eff_", d)].view();
+      parallel_for("ns_beta_factor", face_box(g.n, d), [=](int i, int j, int k) { out(i, j, k) = be(i, j, k) * fac(i, j, k); });
+      b[d] = out;
+    }
+  }
   proj_.set_coefficient(b[0], b[1], b[2], fluid());
 }
 
@@ -421,7 +446,7 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
 SolveStats NsStepper::project_initial() {
   const Grid g = s_.grid();
   // The caller's coefficient may have changed (two fluids: properties() below sets it up).
-  if (!beta_external_.empty() && !variable_) set_projection_faces();
+  if ((!beta_external_.empty() || !beta_factor_.empty()) && !variable_) set_projection_faces();
   if (variable_) {
     properties(cell_field("alpha"), cell_field("alpha"));
     fill_ghosts(s_[cell_field("alpha")].view(), g, bc_, FieldRole::scalar);
@@ -680,7 +705,7 @@ SolveStats NsStepper::step(double dt) {
   const profile::Scope scope("ns: step");
   const Grid g = s_.grid();
   theta_step_ = opt_.viscous == ViscousScheme::automatic && dt <= explicit_viscous_dt_ ? 0.0 : theta_;
-  if (!beta_external_.empty() && !variable_) set_projection_faces();  // two fluids: in properties()
+  if ((!beta_external_.empty() || !beta_factor_.empty()) && !variable_) set_projection_faces();  // two fluids: in properties()
   // The projections iterate on the candidate potentials, starting from the current ones.
   copy_field(cell_field("phi"), cell_field("phi__next"));
   // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the
@@ -716,10 +741,12 @@ SolveStats NsStepper::step_heun(double dt) {
   explicit_part(base(), e1_, "U_adv_", advect);
   implicit_operator_at_old(base());
   predict(star_, false, dt);
+  if (hook_) hook_(star_, dt, false);
   project(star_, dt, false);
   faces_from_projection("U_star_", dt);
   explicit_part(star_, e2_, "U_star_", advect);
   predict(next_, true, dt);
+  if (hook_) hook_(next_, dt, true);
   const SolveStats st = project(next_, dt, true);
   faces_from_projection("U_adv_next_", dt);
   return st;

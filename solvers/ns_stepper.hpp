@@ -48,6 +48,7 @@
 // later scenes and are refused here.
 
 #include <array>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -138,6 +139,15 @@ class NsStepper {
   // A cell source S [1/s]: the projected face velocities satisfy sum_f A_f U_f = V S instead of
   // 0 (the caller's field; over a closed domain its volume integral must vanish). Empty: none.
   void set_projection_source(const std::string& cell_field);
+  // A factor (face fields the caller owns, one per direction, [1]) multiplying the projection's
+  // coefficient: how much of a pressure force the fluid keeps when another phase is locked to it
+  // by drag (solvers/mill_stepper.hpp). Read when a step sets up its projection; empty: none.
+  void set_projection_factor(const std::vector<std::string>& faces);
+  // Called after each predictor stage with the predicted velocity's fields, before they are
+  // projected (`last`: the step's final stage), so that a coupled model can exchange momentum
+  // with another phase there (the drag pair). Heun stages only (ns.bcg refuses it).
+  using StageHook = std::function<void(const std::vector<std::string>& predicted, double dt, bool last)>;
+  void set_stage_hook(StageHook hook);
 
   // Largest stable dt for CFL number cfl and the explicit viscous limit, naming the binding one.
   StableDt stable_dt(double cfl) const;
@@ -232,7 +242,8 @@ class NsStepper {
   // The velocity a step's stages start from: u^n, or (consistent transport) u__A.
   const std::vector<std::string>& base() const { return carried_ ? adv_ : vel_; }
   std::unique_ptr<CarriedVelocity> carried_;
-  std::vector<std::string> force_, beta_external_;
+  std::vector<std::string> force_, beta_external_, beta_factor_;
+  StageHook hook_;
   std::string source_;
   FaceProjection proj_;
   std::unique_ptr<VofAdvection> vof_;
