@@ -1,0 +1,238 @@
+#include "solvers/mill_stepper.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "core/parallel.hpp"
+#include "core/profile.hpp"
+#include "kernels/drag_exchange.hpp"
+
+namespace slurry {
+
+MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepper& fluid, GranularStepper& beads,
+                         MillCouplingOptions options)
+    : s_(store), bc_(fluid_bc), fluid_(fluid), beads_(beads), opt_(std::move(options)) {
+  const Grid& g = s_.grid();
+  if (fluid_.components() != beads_.components())
+    throw std::invalid_argument("mill: the fluid and the beads need the same velocity components (both with swirl or neither)");
+  if (!(opt_.bead_density > 0) || !(opt_.bead_diameter > 0))
+    throw std::invalid_argument("mill: the bead density and diameter must be positive");
+  if (opt_.bead_density < beads_.options().material.rho_cp)
+    throw std::invalid_argument("mill: the beads' close packing rho_cp exceeds their own density (a bead fraction above 1)");
+  nc_ = fluid_.components();
+  const char* xyz = "xyz";
+  for (const char* n : {"beta", "drag_power", "gamma_f", "gamma_s"}) s_.add(field(n), "");
+  for (int c = 0; c < nc_; ++c) {
+    vpred_.push_back(field("vpred_") + std::to_string(c));
+    upre_.push_back(field("upre_") + std::to_string(c));
+    s_.add(vpred_.back(), "m/s");
+    s_.add(upre_.back(), "m/s");
+  }
+  for (int d = 0; d < g.dim; ++d) {
+    factor_.push_back(field("factor_") + xyz[d]);
+    for (double& v : s_.add(factor_.back(), "1").storage()) v = 1.0;
+  }
+  for (double& v : s_[field("gamma_f")].storage()) v = 1.0;
+  if (opt_.implicit) fluid_.set_projection_factor(factor_);
+  fluid_.set_stage_hook([this](const std::vector<std::string>& predicted, double dt, bool last) { exchange(predicted, dt, last); });
+}
+
+MillStepper::~MillStepper() { fluid_.set_stage_hook(nullptr); }
+
+double MillStepper::fluid_density(int i, int j, int k) const {
+  return fluid_.options().two_fluid ? s_[fluid_.field("rho")].cview()(i, j, k) : fluid_.options().rho;
+}
+
+double MillStepper::stable_dt(double cfl, std::string& limit) const {
+  const StableDt f = fluid_.stable_dt(cfl);
+  std::string bl;
+  const double b = beads_.stable_dt(cfl, bl);
+  if (b < f.dt) {
+    limit = "beads: " + bl;
+    return b;
+  }
+  limit = std::string("fluid: ") + f.limit;
+  return f.dt;
+}
+
+// beta, gamma_f and gamma_s per cell from the state, and the face factors of the projection.
+void MillStepper::drag_coefficients(double dt) {
+  const Grid g = s_.grid();
+  const bool two = fluid_.options().two_fluid;
+  const ConstView rf = two ? s_[fluid_.field("rho")].cview() : ConstView{}, mf = two ? s_[fluid_.field("mu")].cview() : ConstView{};
+  const double rho_f1 = fluid_.options().rho, mu_f1 = fluid_.options().mu;
+  const ConstView rb = s_[beads_.field("rho")].cview();
+  const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
+  const bool masks = open.p != nullptr;
+  ConstView u[3], v[3];
+  for (int c = 0; c < nc_; ++c) {
+    u[c] = s_[fluid_.velocity()[std::size_t(c)]].cview();
+    v[c] = s_[beads_.velocity()[std::size_t(c)]].cview();
+  }
+  const int nc = nc_;
+  const bead_drag::Law law = opt_.law;
+  const double rho_bead = opt_.bead_density, d = opt_.bead_diameter;
+  const bool implicit = opt_.implicit;
+  const View beta = s_[field("beta")].view(), gf = s_[field("gamma_f")].view(), gs = s_[field("gamma_s")].view();
+  const View power = s_[field("drag_power")].view();
+  parallel_for("mill_drag_coefficients", cell_box(g.n), [=](int i, int j, int k) {
+    if (masks && open(i, j, k) < 0.5) {
+      beta(i, j, k) = 0.0;
+      power(i, j, k) = 0.0;
+      gf(i, j, k) = 1.0;
+      gs(i, j, k) = 0.0;
+      return;
+    }
+    double w2 = 0.0;
+    for (int c = 0; c < nc; ++c) w2 += (u[c](i, j, k) - v[c](i, j, k)) * (u[c](i, j, k) - v[c](i, j, k));
+    const double rho_f = two ? rf(i, j, k) : rho_f1, mu_f = two ? mf(i, j, k) : mu_f1;
+    const double b = bead_drag::beta(law, rb(i, j, k) / rho_bead, rho_f, mu_f, d, std::sqrt(w2));
+    beta(i, j, k) = b;
+    power(i, j, k) = b * w2;
+    const drag::Response q = implicit ? drag::fluid_force_response(rb(i, j, k), rho_f, b, dt) : drag::Response{1.0, 0.0};
+    gf(i, j, k) = q.fluid;
+    gs(i, j, k) = q.solid;
+  });
+  if (!implicit) {
+    struct Worst {
+      double v;
+      int i, j, k;
+    };
+    const Worst w = parallel_reduce(
+        "mill_explicit_bound", cell_box(g.n), Worst{0.0, 0, 0, 0}, [](Worst a, Worst b) { return b.v > a.v ? b : a; },
+        [=](int i, int j, int k) {
+          const double ms = rb(i, j, k), rho_f = two ? rf(i, j, k) : rho_f1;
+          return Worst{ms > 0.0 ? beta(i, j, k) * dt * (1.0 / ms + 1.0 / rho_f) : 0.0, i, j, k};
+        });
+    explicit_bound_ = w.v;
+    bound_cell_[0] = w.i;
+    bound_cell_[1] = w.j;
+    bound_cell_[2] = w.k;
+    return;
+  }
+  // The face factor: the mean of the two cells' gamma_f (a wall's or a solid's face: the open
+  // cell's; across a periodic seam the far cell).
+  const ConstView gfc = gf;
+  for (int dd = 0; dd < g.dim; ++dd) {
+    const View fac = s_[factor_[std::size_t(dd)]].view();
+    const bool periodic = bc_.periodic(dd);
+    const int n = g.n[dd];
+    parallel_for("mill_projection_factor", face_box(g.n, dd), [=](int i, int j, int k) {
+      int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+      lo[dd] -= 1;
+      if (periodic) {
+        if (lo[dd] < 0) lo[dd] = n - 1;
+        if (hi[dd] >= n) hi[dd] = 0;
+      }
+      const bool lo_in = lo[dd] >= 0 && (!masks || open(lo[0], lo[1], lo[2]) > 0.5);
+      const bool hi_in = hi[dd] < n && (!masks || open(hi[0], hi[1], hi[2]) > 0.5);
+      const double a = lo_in ? gfc(lo[0], lo[1], lo[2]) : 0.0, b = hi_in ? gfc(hi[0], hi[1], hi[2]) : 0.0;
+      fac(i, j, k) = lo_in && hi_in ? 0.5 * (a + b) : lo_in ? a : hi_in ? b : 1.0;
+    });
+  }
+}
+
+void MillStepper::update_fields() { drag_coefficients(1.0); }
+
+// The drag pair after a fluid predictor (the stage hook): the fluid's predicted velocity in
+// `predicted` is replaced by the coupled one; after the final stage the beads' predicted
+// velocity is too, and the dissipated energy is summed.
+void MillStepper::exchange(const std::vector<std::string>& predicted, double dt, bool last) {
+  const profile::Scope scope("mill: drag pair");
+  const Grid g = s_.grid();
+  const bool two = fluid_.options().two_fluid;
+  const ConstView rf = two ? s_[fluid_.field("rho")].cview() : ConstView{};
+  const double rho_f1 = fluid_.options().rho;
+  const ConstView rb = s_[beads_.field("rho")].cview(), beta = s_[field("beta")].cview();
+  const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
+  const bool masks = open.p != nullptr, implicit = opt_.implicit;
+  double total = 0.0;
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView u0 = s_[fluid_.velocity()[std::size_t(c)]].cview(), v0 = s_[beads_.velocity()[std::size_t(c)]].cview();
+    const ConstView vp = s_[vpred_[std::size_t(c)]].cview();
+    const View up = s_[predicted[std::size_t(c)]].view();
+    const View vout = last ? s_[beads_.predicted()[std::size_t(c)]].view() : View{};
+    const View usave = last ? s_[upre_[std::size_t(c)]].view() : View{};
+    total += parallel_reduce(
+        "mill_drag_pair", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+        [=](int i, int j, int k) {
+          if (masks && open(i, j, k) < 0.5) return 0.0;
+          const double ms = rb(i, j, k), mf = two ? rf(i, j, k) : rho_f1, b = beta(i, j, k);
+          const double us = v0(i, j, k), uf = u0(i, j, k);
+          double vs, vf, diss;
+          if (implicit) {
+            const double as = (vp(i, j, k) - us) / dt, af = (up(i, j, k) - uf) / dt;
+            const drag::Pair r = drag::exchange_forced(us, uf, as, af, ms, mf, b, dt);
+            vs = r.us;
+            vf = r.uf;
+            diss = drag::dissipated(us, uf, as, af, ms, mf, b, dt);
+          } else {
+            // beta is proportional to the bead fraction: beta / rho_b stays finite as rho_b -> 0.
+            vs = vp(i, j, k) + (ms > 0.0 ? dt * b * (uf - us) / ms : 0.0);
+            vf = up(i, j, k) + dt * b * (us - uf) / mf;
+            diss = b * (us - uf) * (us - uf) * dt;
+          }
+          up(i, j, k) = vf;
+          if (last) {
+            vout(i, j, k) = vs;
+            usave(i, j, k) = vf;
+          }
+          return diss * g.cell_volume(i, j, k);
+        });
+  }
+  if (last) dissipated_ = total;
+}
+
+// The beads' share of the fluid's final projection: gamma_s / gamma_f of the fluid's change.
+void MillStepper::share_projection() {
+  if (!opt_.implicit) return;
+  const Grid g = s_.grid();
+  const ConstView gf = s_[field("gamma_f")].cview(), gs = s_[field("gamma_s")].cview();
+  const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
+  const bool masks = open.p != nullptr;
+  for (int c = 0; c < g.dim; ++c) {  // (the swirl has no pressure)
+    const ConstView un = s_[fluid_.candidates()[std::size_t(c)]].cview(), up = s_[upre_[std::size_t(c)]].cview();
+    const View vs = s_[beads_.predicted()[std::size_t(c)]].view();
+    parallel_for("mill_share_projection", cell_box(g.n), [=](int i, int j, int k) {
+      if (masks && open(i, j, k) < 0.5) return;
+      vs(i, j, k) += gs(i, j, k) / gf(i, j, k) * (un(i, j, k) - up(i, j, k));
+    });
+  }
+}
+
+SolveStats MillStepper::step(double dt) {
+  const profile::Scope scope("mill: step");
+  const Grid g = s_.grid();
+  drag_coefficients(dt);
+  beads_.predict_momentum(dt);
+  for (int c = 0; c < nc_; ++c) {
+    const ConstView a = s_[beads_.predicted()[std::size_t(c)]].cview();
+    const View b = s_[vpred_[std::size_t(c)]].view();
+    parallel_for("mill_copy_vpred", cell_box(g.n), [=](int i, int j, int k) { b(i, j, k) = a(i, j, k); });
+  }
+  const SolveStats st = fluid_.step(dt);
+  share_projection();
+  beads_.finish(dt);
+  return st;
+}
+
+const std::string& MillStepper::candidate_problem() const {
+  problem_ = beads_.candidate_problem();
+  if (problem_.empty() && !opt_.implicit && !(explicit_bound_ < 2.0)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "explicit drag unstable: beta dt (1/rho_b + 1/rho_f) = %.3g >= 2 at cell (%d, %d, %d), which amplifies the "
+                  "slip each step (mill.drag_scheme = \"implicit\" has no such bound)",
+                  explicit_bound_, bound_cell_[0], bound_cell_[1], bound_cell_[2]);
+    problem_ = buf;
+  }
+  return problem_;
+}
+
+void MillStepper::commit() {
+  fluid_.commit();
+  beads_.commit();
+}
+
+}  // namespace slurry

@@ -1,0 +1,91 @@
+#pragma once
+// The mill's two momentum phases coupled by drag (seed 000 §2.2, DESIGN §5, docs/mill.md):
+// beads (GranularStepper, bulk density rho_b, velocity v) and the fluid (NsStepper: suspension
+// and air, density rho_f, velocity u),
+//    beads:  rho_b dv/dt = ... + beta (u - v),      fluid:  rho_f du/dt = ... + beta (v - u),
+// with beta from kernels/bead_drag.hpp at the bead fraction phi_b = rho_b / rho_bead, held at its
+// start-of-step value over the step.
+//
+// One step from t^n (implicit drag, the default):
+//  1. beta per cell from the state; the factor gamma_f on the fluid's projection coefficient.
+//  2. The beads' momentum predictor (their pressure, viscosity, gravity, advection): v*.
+//  3. The fluid's step. After each of its Heun predictors u' the drag pair is solved exactly
+//     with each phase's other forces held constant over the step (drag::exchange_forced, a_s =
+//     (v* - v^n) / dt, a_f = (u' - u^n) / dt), so that a force balanced by drag gives the drag
+//     law's slip at any beta dt / rho; the projection that follows moves the fluid by gamma_f of
+//     its pressure force (drag::fluid_force_response: the beads locked to the fluid take the
+//     rest), and the beads take their share gamma_s of it after the final projection.
+//  4. The beads' faces, pressure correction, mass and temperature (GranularStepper::finish).
+// With `implicit = false` the drag is an explicit force from the state's slip (both phases), and
+// no factor: the classical scheme, stable only while beta dt (1/rho_b + 1/rho_f) < 2, kept to show
+// where it fails.
+//
+// Fields (prefix "m_" by default): beta [kg/(m^3 s)], the drag's dissipation rate
+// drag_power = beta |u - v|^2 [W/m^3] of the state, and work fields. No state of its own: a
+// checkpoint of both phases restarts it.
+
+#include <string>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "core/field.hpp"
+#include "kernels/bead_drag.hpp"
+#include "solvers/granular_stepper.hpp"
+#include "solvers/ns_stepper.hpp"
+
+namespace slurry {
+
+struct MillCouplingOptions {
+  std::string prefix = "m_";
+  bead_drag::Law law = bead_drag::Law::gidaspow;
+  double bead_density = 6000.0;     // rho_bead [kg/m^3]: phi_b = rho_b / rho_bead
+  double bead_diameter = 0.8e-3;    // d [m]
+  bool implicit = true;
+};
+
+class MillStepper {
+ public:
+  // The phases must share the store and the grid, and hold the same solid cells. Registers the
+  // fluid's stage hook and projection factor: construct before fluid.project_initial().
+  MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepper& fluid, GranularStepper& beads, MillCouplingOptions options);
+  ~MillStepper();
+  MillStepper(const MillStepper&) = delete;
+  MillStepper& operator=(const MillStepper&) = delete;
+
+  std::string field(const std::string& base) const { return opt_.prefix + base; }
+  const MillCouplingOptions& options() const { return opt_; }
+  // The smaller of the phases' steps for cfl; `limit` names the binding one.
+  double stable_dt(double cfl, std::string& limit) const;
+  // Both phases into their candidates; commit() makes them current.
+  SolveStats step(double dt);
+  void commit();
+  // "" when the candidate is sound, else what is wrong (the beads' problem, or an explicit drag
+  // beyond its bound beta dt (1/rho_b + 1/rho_f) < 2, which would amplify the slip).
+  const std::string& candidate_problem() const;
+  // beta and drag_power of the current state (for output; step() computes beta itself).
+  void update_fields();
+  // The energy the drag dissipated over the last step [J] (its exact path, drag::dissipated;
+  // explicit: beta |u - v|^2 dt of the state).
+  double last_drag_dissipation() const { return dissipated_; }
+  // The density of the fluid [kg/m^3] and its viscosity [Pa s] in a cell.
+  double fluid_density(int i, int j, int k) const;
+
+ private:
+  void drag_coefficients(double dt);
+  void exchange(const std::vector<std::string>& predicted, double dt, bool last);
+  void share_projection();
+
+  FieldStore& s_;
+  BoundarySet bc_;
+  NsStepper& fluid_;
+  GranularStepper& beads_;
+  MillCouplingOptions opt_;
+  int nc_ = 2;
+  std::vector<std::string> vpred_, upre_, factor_;
+  double dissipated_ = 0.0;
+  double explicit_bound_ = 0.0;  // max over cells of beta dt (1/rho_b + 1/rho_f) of the last step
+  int bound_cell_[3] = {0, 0, 0};
+  mutable std::string problem_;
+};
+
+}  // namespace slurry

@@ -1,0 +1,152 @@
+// The mill's drag coupling (solvers/mill_stepper.hpp) between the beads (GranularStepper) and the
+// fluid (NsStepper): the relaxation of a uniform slip against the ODE with the full drag law,
+// the stiff limit, and the explicit drag failing where the implicit pair runs.
+#include <doctest/doctest.h>
+
+#include "approx.hpp"
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "kernels/bead_drag.hpp"
+#include "kernels/granular_laws.hpp"
+#include "solvers/mill_stepper.hpp"
+
+using namespace slurry;
+
+namespace {
+
+// ZrO2 beads of the mill: d = 0.8 mm, 6000 kg/m^3, close packing at a fraction 0.64.
+granular::Material zirconia() { return granular::kinetic_theory(0.8e-3, 6000.0, 0.9, 3300.0, 3840.0, 3300.0, 1e-3); }
+
+struct Box {
+  Grid grid;
+  FieldStore store;
+  BoundarySet fluid_bc, bead_bc;
+  std::unique_ptr<NsStepper> fluid;
+  std::unique_ptr<GranularStepper> beads;
+  std::unique_ptr<MillStepper> mill;
+  Box(std::array<int, 3> n, std::array<double, 3> hi, const BoundarySet& fbc, const BoundarySet& bbc, double g, bool implicit)
+      : grid(Grid::make(Geometry::cartesian2, n, {0, 0, 0}, hi, 2)), store(grid), fluid_bc(fbc), bead_bc(bbc) {
+    NsOptions f;
+    f.prefix = "f_";
+    f.rho = 1700.0;  // the TiO2 suspension
+    f.mu = 0.02;
+    f.gravity = {0.0, -g, 0.0};
+    f.pressure.pcg = true;
+    f.pressure.tol = 1e-12;
+    f.viscous = ViscousScheme::backward_euler;
+    f.viscous_solver.tol = 1e-12;
+    fluid = std::make_unique<NsStepper>(store, fluid_bc, f);
+    GranularOptions b;
+    b.prefix = "b_";
+    b.material = zirconia();
+    b.gravity = {0.0, -g, 0.0};
+    b.rho_floor = 0.05 * b.material.rho_cp;
+    b.solver.pcg = true;
+    b.solver.tol = 1e-12;
+    beads = std::make_unique<GranularStepper>(store, bead_bc, b);
+    MillCouplingOptions m;
+    m.implicit = implicit;
+    mill = std::make_unique<MillStepper>(store, fluid_bc, *fluid, *beads, m);
+  }
+  void fill(double rho_b, double u, double v) {
+    const View rb = store["b_rho"].view(), T = store["b_T"].view(), uf = store["f_u"].view(), vb = store["b_u"].view();
+    for (int j = 0; j < grid.n[1]; ++j)
+      for (int i = 0; i < grid.n[0]; ++i) {
+        rb(i, j) = rho_b;
+        T(i, j) = 1e-6;
+        uf(i, j) = u;
+        vb(i, j) = v;
+      }
+    beads->prepare();
+    fluid->project_initial();
+  }
+  void step(double dt) {
+    mill->step(dt);
+    REQUIRE(mill->candidate_problem().empty());
+    mill->commit();
+  }
+};
+
+BoundarySet periodic() {
+  BoundarySet bc;
+  for (auto& f : bc.face) f.type = BcType::periodic;
+  return bc;
+}
+
+// The slip's ODE dw/dt = -beta(|w|) (1/rho_b + 1/rho_f) w with Gidaspow's beta, by RK4.
+double slip_ode(double w, double rho_b, double t, int steps) {
+  auto rate = [&](double x) {
+    return -bead_drag::beta(bead_drag::Law::gidaspow, rho_b / 6000.0, 1700.0, 0.02, 0.8e-3, x) * (1.0 / rho_b + 1.0 / 1700.0) * x;
+  };
+  const double h = t / steps;
+  for (int n = 0; n < steps; ++n) {
+    const double k1 = rate(w), k2 = rate(w + 0.5 * h * k1), k3 = rate(w + 0.5 * h * k2), k4 = rate(w + h * k3);
+    w += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("mill.uniform_slip_relaxes_as_the_drag_ode_at_first_order") {
+  // Beads at a fraction 0.4 (Ergun's branch, beta = 1.25e6 + 1.49e6 |w| kg/(m^3 s)) and
+  // suspension in a periodic box, the liquid moving at 1 m/s through beads at rest: the slip
+  // against the ODE with the same beta(|w|) over 2 ms (about three relaxation times). The drag
+  // coefficient is held over each step, so the error falls at first order in dt.
+  const double rho_b = 2400.0, t_end = 2e-3;
+  const double exact = slip_ode(1.0, rho_b, t_end, 20000);
+  std::vector<double> err;
+  for (int steps : {10, 20, 40}) {
+    Box box({4, 4, 1}, {0.01, 0.01, 0}, periodic(), periodic(), 0.0, true);
+    box.fill(rho_b, 1.0, 0.0);
+    const double p0 = rho_b * 0.0 + 1700.0 * 1.0;
+    for (int n = 0; n < steps; ++n) box.step(t_end / steps);
+    const double uf = box.store["f_u"].view()(1, 2), vb = box.store["b_u"].view()(1, 2);
+    err.push_back(std::fabs((uf - vb) - exact));
+    // The pair conserves the mixture's momentum.
+    CHECK(rho_b * vb + 1700.0 * uf == test::near(p0).epsilon(1e-12));
+    MESSAGE(steps << " steps: slip " << uf - vb << " against " << exact);
+  }
+  const double order = std::log2(err[1] / err[2]);
+  MESSAGE("errors " << err[0] << " " << err[1] << " " << err[2] << ", order " << order);
+  CHECK(order > 0.85);
+  CHECK(order < 1.2);
+  CHECK(err[2] < 0.03 * exact);  // measured 2.5 %
+}
+
+TEST_CASE("mill.explicit_drag_fails_where_the_implicit_pair_runs_at_beta_dt_over_rho_1e3") {
+  // beta dt / rho_b = 1e3 on a step the advective CFL allows (the liquid at 1 mm/s through beads
+  // at rest, h = 1 cm): the implicit pair locks the phases in one step with the momentum kept; the
+  // explicit drag is refused, naming its bound.
+  const double rho_b = 2400.0, U = 1e-3, beta = bead_drag::beta(bead_drag::Law::gidaspow, 0.4, 1700.0, 0.02, 0.8e-3, U);
+  const double dt = 1e3 * rho_b / beta;
+  const std::array<double, 3> hi{0.04, 0.04, 0};
+  Box imp({4, 4, 1}, hi, periodic(), periodic(), 0.0, true);
+  imp.fill(rho_b, U, 0.0);
+  std::string limit;
+  CHECK(dt < imp.mill->stable_dt(0.5, limit));
+  for (int n = 0; n < 5; ++n) imp.step(dt);
+  const double uf = imp.store["f_u"].view()(1, 2), vb = imp.store["b_u"].view()(1, 2);
+  CHECK(std::fabs(uf - vb) < 1e-15);
+  CHECK(uf == test::near(U * 1700.0 / (1700.0 + rho_b)).epsilon(1e-12));
+  Box exp({4, 4, 1}, hi, periodic(), periodic(), 0.0, false);
+  exp.fill(rho_b, U, 0.0);
+  exp.mill->step(dt);
+  const std::string problem = exp.mill->candidate_problem();
+  MESSAGE("explicit: " << problem);
+  CHECK(problem.find("explicit drag unstable") != std::string::npos);
+  // And the alarm is not false: the step it refused turned the slip over and amplified it.
+  const double slip = exp.store["f_u__next"].view()(1, 2) - exp.store["b_u__next"].view()(1, 2);
+  MESSAGE("explicit slip after the refused step: " << slip / U << " U");
+  CHECK(slip < -100.0 * U);
+  // Below its bound the explicit drag runs and relaxes the slip (not exactly: first order).
+  Box ok({4, 4, 1}, hi, periodic(), periodic(), 0.0, false);
+  ok.fill(rho_b, U, 0.0);
+  for (int n = 0; n < 20; ++n) ok.step(0.5 * rho_b / beta);
+  CHECK(std::fabs(ok.store["f_u"].view()(1, 2) - ok.store["b_u"].view()(1, 2)) < 1e-3 * U);
+}
