@@ -99,6 +99,7 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
     s_.add(p + "rhof_" + xyz_name(d), "kg/m^3");
   }
   for (const char* n : {"P", "eta", "zeta", "lambda", "c2", "dP", "rho_star"}) s_.add(p + n, "");
+  s_.add(p + "carried", "m/s");  // the predictor's upwind velocity
   if (opt_.pressure == GranularPressure::explicit_update) s_.add(p + "P_momentum", "Pa");
   state_ = {p + "rho"};
   next_ = {p + "rho__next"};
@@ -471,12 +472,24 @@ void GranularStepper::predictor(double dt) {
   for (int c = 0; c < nc_; ++c) {
     const ConstView vc = v[c], acc = c < g.dim ? cv(acc_[std::size_t(c)]) : ConstView{};
     const View a = sv.work["a"].view(), f = sv.work["rhs"].view(), out = vw(vstar_[std::size_t(c)]);
+    // The velocity the inflow carries: v^n of the upwind cell, or (advanced_inflow) that
+    // advanced by the upwind cell's own pressure and gravity over the step, as the cell's own
+    // value is (implicitly). With v^n, a uniform flow under a force F accelerates by
+    // F / (rho + dt * inflow), 1 / (1 + CFL) of it: a settling cloud's terminal velocity under
+    // drag is 5 % low at CFL 0.05 (tests/test_mill.cpp).
+    const View carried = vw(field("carried"));
+    const double advance = opt_.advanced_inflow && c < g.dim ? dt : 0.0;
+    parallel_for("granular_carried_velocity", cell_box(g.n), [=](int i, int j, int k) {
+      carried(i, j, k) = vc(i, j, k) + (advance > 0.0 ? advance * acc(i, j, k) : 0.0);
+    });
+    fill_ghosts(carried, g, bc_, c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
+    const ConstView vin = carried;
     const bool kappa = g.axisymmetric() && (c == 0 || c >= g.dim);
     const int comp = c < g.dim ? c : 2;  // the wall velocity's entry
     parallel_for("granular_predictor_rhs", cell_box(g.n), [=](int i, int j, int k) {
       const double V = g.cell_volume(i, j, k), rc = std::max(rho(i, j, k), floor);
       const ConstView F[3] = {Fx, Fy, Fz};
-      const Inflow in = upwind_inflow(g, F, vc, i, j, k);
+      const Inflow in = upwind_inflow(g, F, vin, i, j, k);
       const double win = in.rate, wq = in.carried;
       double force = c < g.dim ? rc * acc(i, j, k) : 0.0;
       double rest = 0.0;

@@ -89,6 +89,12 @@ struct GranularOptions {
   double wall_friction = 0.0;                  // mu_w [1] of those faces
   // The outlet: cells [outlet_lo, outlet_hi) of face y_lo along x are open (none if equal).
   int outlet_lo = 0, outlet_hi = 0;
+  // The momentum an inflow carries: the upwind cell's v^n (false), or v^n advanced by that cell's
+  // pressure and gravity over the step (true: a uniform flow then feels its whole force, which a
+  // force balanced by drag needs; the mill sets it). With it the elastic collapse of
+  // tests/test_granular.cpp gains 11 % energy at the impact (against a 5 % loss without): not
+  // the default.
+  bool advanced_inflow = false;
   MultigridOptions solver;                     // all solves (pcg recommended)
 };
 

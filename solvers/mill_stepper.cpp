@@ -34,7 +34,7 @@ MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepp
     for (double& v : s_.add(factor_.back(), "1").storage()) v = 1.0;
   }
   for (double& v : s_[field("gamma_f")].storage()) v = 1.0;
-  if (opt_.implicit) fluid_.set_projection_factor(factor_);
+  if (opt_.implicit) fluid_.set_projection_factor(factor_, field("gamma_f"));
   fluid_.set_stage_hook([this](const std::vector<std::string>& predicted, double dt, bool last) { exchange(predicted, dt, last); });
 }
 

@@ -252,10 +252,12 @@ void NsStepper::set_projection_source(const std::string& cell_field) {
   source_ = cell_field;
 }
 
-void NsStepper::set_projection_factor(const std::vector<std::string>& faces) {
+void NsStepper::set_projection_factor(const std::vector<std::string>& faces, const std::string& cell) {
   const Grid& g = s_.grid();
   if (!faces.empty() && faces.size() != std::size_t(g.dim))
     throw std::invalid_argument("set_projection_factor: one face field per direction");
+  if (!faces.empty() && !s_.has(cell)) throw std::invalid_argument("set_projection_factor: no cell field '" + cell + "' in the store");
+  cell_factor_ = faces.empty() ? std::string() : cell;
   for (const auto& f : faces)
     if (!s_.has(f)) throw std::invalid_argument("set_projection_factor: no field '" + f + "' in the store");
   beta_factor_ = faces;
@@ -423,6 +425,8 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
   const ConstView m = fluid();
   const bool masks = has_solid_;
   const bool keep = gradient != nullptr;
+  const bool factor = !cell_factor_.empty();
+  const ConstView fac = factor ? s_[cell_factor_].cview() : ConstView{};
   for (int d = 0; d < g.dim; ++d) {
     const ConstView pre = s_[face_field("U_pre_", d)].view(), post = s_[face_field("U_post_", d)].view();
     const View q = s_[cell[std::size_t(d)]].view();
@@ -437,7 +441,8 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
       hi[d] += 1;
       const double c = 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
       q(i, j, k) += c;
-      if (keep) gout(i, j, k) = gp(i, j, k) - c;  // p^{n+1} = p^n + the increment found here
+      // p^{n+1} = p^n + the increment found here (of which the fluid kept the factor).
+      if (keep) gout(i, j, k) = gp(i, j, k) - (factor ? c / fac(i, j, k) : c);
     });
   }
   return st;

@@ -142,7 +142,9 @@ class NsStepper {
   // A factor (face fields the caller owns, one per direction, [1]) multiplying the projection's
   // coefficient: how much of a pressure force the fluid keeps when another phase is locked to it
   // by drag (solvers/mill_stepper.hpp). Read when a step sets up its projection; empty: none.
-  void set_projection_factor(const std::vector<std::string>& faces);
+  // `cell` (a cell field, [1]) is the same factor on the cells: the lagged pressure acceleration
+  // keeps grad p / rho, the pressure force itself, not the part of it the fluid kept.
+  void set_projection_factor(const std::vector<std::string>& faces, const std::string& cell);
   // Called after each predictor stage with the predicted velocity's fields, before they are
   // projected (`last`: the step's final stage), so that a coupled model can exchange momentum
   // with another phase there (the drag pair). Heun stages only (ns.bcg refuses it).
@@ -243,6 +245,7 @@ class NsStepper {
   const std::vector<std::string>& base() const { return carried_ ? adv_ : vel_; }
   std::unique_ptr<CarriedVelocity> carried_;
   std::vector<std::string> force_, beta_external_, beta_factor_;
+  std::string cell_factor_;
   StageHook hook_;
   std::string source_;
   FaceProjection proj_;

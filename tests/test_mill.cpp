@@ -5,6 +5,7 @@
 
 #include "approx.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -48,6 +49,7 @@ struct Box {
     b.rho_floor = 0.05 * b.material.rho_cp;
     b.solver.pcg = true;
     b.solver.tol = 1e-12;
+    b.advanced_inflow = true;
     beads = std::make_unique<GranularStepper>(store, bead_bc, b);
     MillCouplingOptions m;
     m.implicit = implicit;
@@ -67,6 +69,7 @@ struct Box {
   }
   void step(double dt) {
     mill->step(dt);
+    INFO(mill->candidate_problem());
     REQUIRE(mill->candidate_problem().empty());
     mill->commit();
   }
@@ -149,4 +152,63 @@ TEST_CASE("mill.explicit_drag_fails_where_the_implicit_pair_runs_at_beta_dt_over
   ok.fill(rho_b, U, 0.0);
   for (int n = 0; n < 20; ++n) ok.step(0.5 * rho_b / beta);
   CHECK(std::fabs(ok.store["f_u"].view()(1, 2) - ok.store["b_u"].view()(1, 2)) < 1e-3 * U);
+}
+
+namespace {
+
+BoundarySet column() {
+  BoundarySet bc;
+  bc.face[0].type = bc.face[1].type = BcType::periodic;
+  bc.face[2].type = bc.face[3].type = BcType::no_slip;
+  return bc;
+}
+
+// The terminal velocity of the seed's equations as printed: the beads' weight rho_b g carried by
+// the drag beta(phi_b, v) v (no buoyancy on the beads), by bisection on the law itself.
+double terminal_velocity(double phi_b, double g) {
+  double lo = 0.0, hi = 10.0;
+  for (int it = 0; it < 200; ++it) {
+    const double v = 0.5 * (lo + hi);
+    const double drag = bead_drag::beta(bead_drag::Law::gidaspow, phi_b, 1700.0, 0.02, 0.8e-3, v) * v;
+    (drag > phi_b * 6000.0 * g ? hi : lo) = v;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+TEST_CASE("mill.beads_settle_at_the_drag_laws_terminal_velocity_dilute_and_dense") {
+  // A closed column 0.1 m tall, beads spread through it at a fraction of 0.05 (Wen-Yu) or 0.3
+  // (Ergun): mid-column they fall at the velocity whose drag carries their weight, reached in a
+  // few relaxation times (rho_bead d^2 / (18 mu) = 11 ms) before the bed forming at the bottom
+  // is a cell deep (t = 0.038 s). Then the bed's edge, where the drag jumps from cell to cell,
+  // excites the collocated liquid's checkerboard mode, which the approximate projection does not
+  // see (docs/mill.md, known limits): the run goes on to 0.3 s to bound it.
+  const double g = 9.81;
+  for (double phi : {0.05, 0.3}) {
+    Box box({4, 40, 1}, {0.01, 0.1, 0}, column(), column(), g, true);
+    box.fill(phi * 6000.0, 0.0, 0.0);
+    double t = 0.0, v_early = 0.0, u_early = 0.0, u_late = 0.0;
+    std::string limit;
+    while (t < 0.3 - 1e-12) {
+      const double dt = std::min({box.mill->stable_dt(0.5, limit), 2e-3, 0.3 - t});
+      box.step(dt);
+      t += dt;
+      if (std::fabs(t - 0.034) < 1e-9) {
+        v_early = box.store["b_v"].view()(1, 20);
+        u_early = box.store["f_v"].view()(1, 20);
+      }
+      for (int j = 0; j < 40; ++j) u_late = std::max(u_late, std::fabs(box.store["f_v"].view()(1, j)));
+    }
+    const double vt = terminal_velocity(phi, g);
+    // Richardson-Zaki, v_t(0) eps^4.65, for comparison: the seed's equations carry no buoyancy and
+    // no displaced liquid, so they do not give it (docs/mill.md).
+    const double rz = terminal_velocity(1e-6, g) * std::pow(1.0 - phi, 4.65);
+    MESSAGE("phi_b " << phi << ": beads fall at " << -v_early << " m/s at t = 0.034 s, the drag law's terminal velocity "
+                     << vt << " (Richardson-Zaki from the single bead's: " << rz << "); liquid " << u_early
+                     << " m/s; the liquid's checkerboard up to t = 0.3 s: " << u_late << " m/s");
+    CHECK(-v_early == test::near(vt).epsilon(3e-3));  // measured 0.2 % (dilute, still relaxing) and 1e-5
+    CHECK(std::fabs(u_early) < 1e-9);  // the incompressible liquid in a closed column cannot move
+    CHECK(u_late < 0.1 * vt);          // bounded (measured 2-9 % of v_t)
+  }
 }
