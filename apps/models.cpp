@@ -4,6 +4,7 @@
 #include "apps/chute_scene.hpp"
 #include "apps/common_keys.hpp"
 #include "apps/granular_scene.hpp"
+#include "apps/mill_scene.hpp"
 #include "apps/ns_scene.hpp"
 
 namespace slurry {
@@ -18,6 +19,8 @@ const std::vector<ModelEntry>& model_registry() {
        granular_schema, make_granular},
       {"chute", "subaqueous granular bed on an incline: the Papalexandris two-velocity, two-pressure mixture of grains and water (2-D)",
        chute_schema, make_chute},
+      {"mill", "vertical rotating-disk bead mill: GRAIN beads coupled by drag to a TiO2 suspension and air (axisymmetric with swirl)",
+       mill_schema, make_mill},
   };
   return registry;
 }

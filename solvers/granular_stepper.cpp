@@ -715,7 +715,7 @@ void GranularStepper::mass_update(double dt) {
                   cell_text(g, {hi.i, hi.j, hi.k}).c_str());
     problem_ = buf;
     if (opt_.pressure == GranularPressure::explicit_update)
-      problem_ += " (the explicit granular pressure needs c dt < h and (zeta + eta) dt < rho h^2 / (2 dim); granular.pressure = \"semi_implicit\" does not)";
+      problem_ += " (the explicit granular pressure needs c dt < h and (zeta + eta) dt < rho h^2 / (2 dim); the semi-implicit granular pressure does not)";
     else
       problem_ += " (the linearised pressure step overshot: reduce time.cfl)";
   } else if (!(lo.v >= 0)) {
@@ -894,7 +894,7 @@ void GranularStepper::temperature(double dt) {
     const double eps = granular::transport(m, rho(lo.i, lo.j, lo.k), T(lo.i, lo.j, lo.k)).eps;
     std::snprintf(buf, sizeof buf, "granular temperature negative: T = %.6g m^2/s^2 at %s, where eps dt = %.3g%s", lo.v,
                   cell_text(g, {lo.i, lo.j, lo.k}).c_str(), eps * dt,
-                  implicit ? "" : " (explicit dissipation needs eps dt < 1; granular.dissipation = \"implicit\" does not)");
+                  implicit ? "" : " (explicit dissipation needs eps dt < 1; the implicit dissipation does not)");
     problem_ = buf;
     return;
   }

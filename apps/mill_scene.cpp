@@ -1,0 +1,672 @@
+#include "apps/mill_scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "apps/common_keys.hpp"
+#include "core/atomic_file.hpp"
+#include "core/parallel.hpp"
+#include "kernels/granular_laws.hpp"
+#include "kernels/strain_rate.hpp"
+#include "solvers/mill_stepper.hpp"
+
+namespace slurry {
+
+Schema mill_schema() {
+  Schema s;
+  // The rotor.
+  s.real("mill.shaft_radius", 0.012, "m", "radius of the shaft (solid cells from the axis out to it)").positive();
+  s.real("mill.disk_radius", 0.04, "m", "radius of the disks on the shaft").positive();
+  s.real("mill.disk_thickness", 0.008, "m", "axial thickness of each disk").positive();
+  s.real_array("mill.disk_heights", "[0.04, 0.08, 0.12, 0.16]", "m", "height z of each disk's mid-plane above the floor").length(0, 64);
+  s.real("mill.rpm", 2000.0, "1/min", "rotational speed of the shaft and disks").non_negative();
+  s.real("mill.ramp_time", 0.05, "s", "the speed rises linearly from 0 to mill.rpm over this time (0: at once)").non_negative();
+  // The beads.
+  s.real("mill.bead_diameter", 0.8e-3, "m", "bead diameter d (drag law, kinetic-theory coefficients)").positive();
+  s.real("mill.bead_density", 6000.0, "kg/m^3", "bead material density rho_bead (ZrO2); phi_b = rho / rho_bead").positive();
+  s.real("mill.bead_filling", 0.7, "1", "bead bulk volume at the cross-over packing rho_co, as a fraction of the chamber's open volume").range(0.0, 0.95);
+  s.real("mill.rho_cp", 3840.0, "kg/m^3", "random close packing of the beads, as a bulk density (0.64 rho_bead)").positive();
+  s.real("mill.rho_co", 3480.0, "kg/m^3", "cross-over density: the rate-independent pressure acts above it (0.58 rho_bead)").positive();
+  s.real("mill.T_o", 1.0, "m^2/s^2", "scale of the rate-independent pressure P_Y = T_o (rho - rho_co) G(rho)").non_negative();
+  s.real("mill.restitution", 0.9, "1", "normal restitution coefficient of the beads (kinetic-theory eta0, zeta0, lambda0, eps0)").range(0.0, 1.0);
+  s.real("mill.T0", 1e-6, "m^2/s^2", "granular temperature of the settled beads at t = 0").positive();
+  s.real("mill.T_floor", 1e-6, "m^2/s^2", "least granular temperature (caps the dense viscosities)").positive();
+  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md)").range(1e-6, 0.2);
+  // The fluids.
+  s.real("mill.suspension_density", 1700.0, "kg/m^3", "density of the TiO2 suspension").positive();
+  s.real("mill.suspension_viscosity", 0.02, "Pa s", "dynamic viscosity of the suspension").positive();
+  s.real("mill.air_density", 1.2, "kg/m^3", "density of the air above the suspension").positive();
+  s.real("mill.air_viscosity", 1.8e-5, "Pa s", "dynamic viscosity of the air").positive();
+  s.real("mill.suspension_level", 0.17, "m", "height of the suspension's surface at t = 0 (air above it)").non_negative();
+  s.real("mill.gravity", 9.81, "m/s^2", "gravitational acceleration, along -z").non_negative();
+  // The coupling.
+  s.choice("mill.drag_law", "gidaspow", {"gidaspow", "wen_yu", "ergun"},
+           "drag between beads and fluid: Gidaspow (Ergun above a bead fraction of 0.2, Wen-Yu below), or one branch alone");
+  s.choice("mill.drag_scheme", "implicit", {"implicit", "explicit"},
+           "implicit: the exact drag pair with the phases' other forces held over the step (any beta dt / rho); explicit: a "
+           "force from the slip at the step's start, stable only while beta dt (1/rho_b + 1/rho_f) < 2 (refused beyond)");
+  s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
+           "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
+  s.real("mill.solver_tol", 1e-9, "1", "relative residual of the multigrid solves").range(1e-15, 1e-3);
+  return s;
+}
+
+namespace {
+
+bead_drag::Law drag_law(const std::string& s) {
+  return s == "wen_yu" ? bead_drag::Law::wen_yu : s == "ergun" ? bead_drag::Law::ergun : bead_drag::Law::gidaspow;
+}
+
+class MillModel final : public Model {
+ public:
+  // Heap per interior cell: the fluid's (~60 fields with its multigrids), the beads' (~45), the coupling's (~12).
+  static constexpr double bytes_per_cell = 2200;
+
+  explicit MillModel(Scene& scene) : grid_(read_grid(scene, 2, bytes_per_cell)), store_(grid_) {
+    if (scene.has_errors()) scene.throw_if_errors();
+    if (!grid_.axisymmetric()) scene.error("grid.geometry", "the mill is axisymmetric (r, z): grid.geometry = \"axisymmetric\"");
+    if (grid_.lo[0] != 0.0 || grid_.lo[1] != 0.0)
+      scene.error("grid.lo", "the chamber is the grid's box from the axis and the floor: grid.lo = [0.0, 0.0]");
+    for (int f = 0; f < 4; ++f)
+      for (const char* k : {".type", ".velocity", ".omega", ".value"})
+        if (scene.has(std::string("boundary.") + face_name(f) + k) && scene.where(std::string("boundary.") + face_name(f) + k) != "default")
+          scene.error(std::string("boundary.") + face_name(f) + k,
+                      "the mill sets its own boundaries (axis, the chamber's wall and floor, a closed lid): docs/mill.md");
+    scene.throw_if_errors();
+    R_ = grid_.hi[0];
+    H_ = grid_.hi[1];
+    g_ = scene.get_real("mill.gravity");
+    // Boundaries: the axis (inside the shaft), the chamber's wall and floor at rest, a lid.
+    for (BoundarySet* bc : {&fbc_, &bbc_}) {
+      bc->face[x_lo].type = BcType::axis;
+      bc->face[x_hi].type = BcType::no_slip;
+      bc->face[y_lo].type = BcType::no_slip;
+      bc->face[y_hi].type = BcType::free_slip;
+    }
+    // The rotor.
+    r_shaft_ = scene.get_real("mill.shaft_radius");
+    r_disk_ = scene.get_real("mill.disk_radius");
+    t_disk_ = scene.get_real("mill.disk_thickness");
+    disks_ = scene.get_real_array("mill.disk_heights");
+    if (!(r_shaft_ < R_)) scene.error("mill.shaft_radius", "must be below the chamber's radius (grid.hi[0])");
+    if (!disks_.empty() && !(r_disk_ > r_shaft_ && r_disk_ < R_))
+      scene.error("mill.disk_radius", "must lie between mill.shaft_radius and the chamber's radius");
+    for (std::size_t q = 0; q < disks_.size(); ++q) {
+      if (!(disks_[q] - 0.5 * t_disk_ > 0.0 && disks_[q] + 0.5 * t_disk_ < H_))
+        scene.error("mill.disk_heights", "disk " + std::to_string(q) + " does not fit between the floor and the lid");
+      if (q > 0 && !(disks_[q] - disks_[q - 1] > t_disk_)) scene.error("mill.disk_heights", "the disks must be in increasing order, apart");
+    }
+    omega_ = scene.get_real("mill.rpm") * 2.0 * pi / 60.0;
+    ramp_ = scene.get_real("mill.ramp_time");
+    solid_.assign(grid_.cells(), 0);
+    int open = 0, disk_cells = 0;
+    for (int j = 0; j < grid_.n[1]; ++j)
+      for (int i = 0; i < grid_.n[0]; ++i) {
+        const double r = grid_.centre(0, i), z = grid_.centre(1, j);
+        bool s = r < r_shaft_;
+        for (double zd : disks_)
+          if (r < r_disk_ && std::fabs(z - zd) < 0.5 * t_disk_) {
+            if (!s) ++disk_cells;
+            s = true;
+          }
+        solid_[grid_.cell_index(i, j, 0)] = s;
+        open += !s;
+      }
+    if (grid_.centre(0, 0) >= r_shaft_) scene.error("mill.shaft_radius", "thinner than the first cell: the shaft holds no cell centre");
+    if (!disks_.empty() && disk_cells < int(disks_.size())) scene.error("mill.disk_thickness", "a disk holds no cell centre (thinner than a cell?)");
+    if (open == 0) scene.error("mill.shaft_radius", "the rotor fills the chamber");
+    // The beads.
+    GranularOptions b;
+    b.prefix = "b_";
+    const double rho_cp = scene.get_real("mill.rho_cp"), rho_co = scene.get_real("mill.rho_co");
+    rho_bead_ = scene.get_real("mill.bead_density");
+    d_ = scene.get_real("mill.bead_diameter");
+    if (!(rho_co < rho_cp)) scene.error("mill.rho_co", "must be below mill.rho_cp");
+    if (!(rho_cp < rho_bead_)) scene.error("mill.rho_cp", "a bulk density below the beads' own, mill.bead_density");
+    scene.throw_if_errors();
+    b.material = granular::kinetic_theory(d_, rho_bead_, scene.get_real("mill.restitution"), rho_co, rho_cp, rho_co, scene.get_real("mill.T_o"));
+    b.gravity = {0.0, -g_, 0.0};
+    b.swirl = true;
+    b.pressure = scene.get_string("mill.granular_pressure") == "explicit" ? GranularPressure::explicit_update : GranularPressure::semi_implicit;
+    b.rho_floor = scene.get_real("mill.empty_fraction") * rho_cp;
+    b.T_floor = scene.get_real("mill.T_floor");
+    b.advanced_inflow = true;  // a force balanced by drag needs it (solvers/granular_stepper.hpp)
+    b.solver.pcg = true;
+    b.solver.tol = scene.get_real("mill.solver_tol");
+    b.solver.max_iterations = 200;
+    filling_ = scene.get_real("mill.bead_filling");
+    T0_ = scene.get_real("mill.T0");
+    // The fluids.
+    NsOptions f;
+    f.prefix = "f_";
+    f.two_fluid = true;
+    f.rho = scene.get_real("mill.suspension_density");
+    f.mu = scene.get_real("mill.suspension_viscosity");
+    f.rho_air = scene.get_real("mill.air_density");
+    f.mu_air = scene.get_real("mill.air_viscosity");
+    f.gravity = {0.0, -g_, 0.0};
+    f.swirl = true;
+    f.momentum = MomentumTransport::consistent;
+    f.viscous = ViscousScheme::automatic;
+    f.pressure.pcg = true;
+    f.pressure.tol = scene.get_real("mill.solver_tol");
+    f.viscous_solver.tol = scene.get_real("mill.solver_tol");
+    f.viscous_solver.max_iterations = 100;
+    level_ = scene.get_real("mill.suspension_level");
+    if (!(level_ <= H_)) scene.error("mill.suspension_level", "above the lid (grid.hi[1])");
+    MillCouplingOptions m;
+    m.law = drag_law(scene.get_string("mill.drag_law"));
+    m.bead_density = rho_bead_;
+    m.bead_diameter = d_;
+    m.implicit = scene.get_string("mill.drag_scheme") == "implicit";
+    cfl_ = scene.get_real("time.cfl");
+    dt_fixed_ = scene.get_real("time.dt");
+    scene.throw_if_errors();
+    try {
+      fluid_ = std::make_unique<NsStepper>(store_, fbc_, f);
+      beads_ = std::make_unique<GranularStepper>(store_, bbc_, b);
+      mill_ = std::make_unique<MillStepper>(store_, fbc_, *fluid_, *beads_, m);
+    } catch (const std::invalid_argument& e) {
+      scene.error("mill", e.what());
+      scene.throw_if_errors();
+    }
+    for (const char* n : {"b_phi", "m_visc_power_f", "m_gran_power", "m_tau_f", "m_tau_b"}) store_.add(n, "");
+    hmin_ = std::min(grid_.h[0], grid_.h[1]);
+    u_scale_ = std::max({std::sqrt(g_ * H_), 0.2 * omega_ * r_disk_, 1e-3});
+  }
+
+  std::string name() const override { return "mill"; }
+  FieldStore& fields() override { return store_; }
+  std::vector<std::string> output_fields() const override {
+    return {"f_alpha", "f_u", "f_v", "f_w", "f_p", "b_rho", "b_phi", "b_u", "b_v", "b_w", "b_T", "b_P",
+            "m_beta", "m_drag_power", "m_visc_power_f", "m_gran_power", "m_tau_f", "m_tau_b"};
+  }
+  std::vector<SnapshotVector> output_vectors() const override {
+    return {{"fluid_velocity", {"f_u", "f_v", ""}}, {"bead_velocity", {"b_u", "b_v", ""}}};
+  }
+  std::vector<std::string> state_fields() const override {
+    std::vector<std::string> s = fluid_->state();
+    for (const auto& n : beads_->state()) s.push_back(n);
+    return s;
+  }
+  void set_output_dir(const std::string& dir) override { dir_ = dir; }
+
+  void initialise() override {
+    settle_beads();
+    const Grid g = grid_;
+    const View a = store_["f_alpha"].view();
+    const double level = level_;
+    parallel_for("mill_initial_alpha", cell_box(g.n), [=](int i, int j, int k) {
+      a(i, j, k) = std::clamp((level - g.face(1, j)) / g.h[1], 0.0, 1.0);
+    });
+  }
+  void prepare() override {
+    set_spin(0.0);
+    beads_->prepare();
+    fluid_->project_initial();
+    after_commit();
+    energy0_ = energy();
+    last_ = rates();
+    series_.push_back(row(0.0));
+  }
+  void restarted(long long step) override {
+    steps_ = step;
+    fluid_->restored(step);
+    beads_->update_pressure();
+  }
+  std::map<std::string, double> checkpoint_reals() const override {
+    return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
+            {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}};
+  }
+  void restore_reals(const std::map<std::string, double>& r) override {
+    auto get = [&](const char* k, double& v) {
+      if (auto it = r.find(k); it != r.end()) v = it->second;
+    };
+    get("t", t_now_);
+    get("energy0", energy0_);
+    get("work", work_);
+    get("dissipated_f", diss_f_);
+    get("dissipated_g", diss_g_);
+    get("dissipated_d", diss_d_);
+    double u = 0;
+    get("unconverged", u);
+    unconverged_ = (long long)u;
+    set_spin(t_now_);
+    after_commit();
+    last_ = rates();
+    read_back_series();
+  }
+  void checkpointed() override { write_series(); }
+
+  DtLimit stable_dt(double) override {
+    if (dt_fixed_ > 0) return {dt_fixed_, "fixed dt"};
+    std::string limit;
+    double dt = mill_->stable_dt(cfl_, limit);
+    // From rest the flow is bounded by its scales: the beads' free fall over the chamber and a
+    // fifth of the disks' rim speed (the secondary flow in r, z; the swirl needs no CFL).
+    const double ds = cfl_ * hmin_ / u_scale_;
+    if (ds < dt) {
+      dt = ds;
+      limit = "velocity-scale CFL";
+    }
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%s %.3g", limit.c_str(), cfl_);
+    return {dt, buf};
+  }
+  void step(double t, double dt) override {
+    set_spin(t);
+    const SolveStats st = mill_->step(dt);
+    if (!st.converged || !beads_->last_stats().converged) ++unconverged_;
+    t_next_ = t + dt;
+    dt_ = dt;
+  }
+  std::vector<std::pair<std::string, std::string>> candidates() const override {
+    auto c = fluid_->monitored();
+    for (const auto& p : beads_->monitored()) c.push_back(p);
+    return c;
+  }
+  std::string candidate_problem() const override { return mill_->candidate_problem(); }
+  void commit() override {
+    const double drag = mill_->last_drag_dissipation();
+    mill_->commit();
+    ++steps_;
+    t_now_ = t_next_;
+    set_spin(t_now_);  // the rotor's state at the new time (its torque below)
+    after_commit();
+    const Rates now = rates();
+    work_ += 0.5 * (last_.power + now.power) * dt_;
+    diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
+    diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
+    diss_d_ += drag;
+    last_ = now;
+    series_.push_back(row(t_now_));
+  }
+  double reference_scale(const std::string& f) const override {
+    if (f == "b_rho") return beads_->options().material.rho_cp;
+    if (f == "f_alpha") return 1.0;
+    if (f == "b_T") return std::max(T0_, omega_ * omega_ * r_disk_ * r_disk_);
+    return std::max(omega_ * R_, std::sqrt(g_ * H_));
+  }
+  std::vector<std::string> warnings() const override {
+    if (cfl_ > 0.3) return {"time.cfl = " + std::to_string(cfl_) + ": the two-fluid steps at 1000:1 need 0.1-0.3 (docs/ns.md)"};
+    return {};
+  }
+
+  std::vector<Result> results(double) override {
+    std::vector<Result> r;
+    const Row& last = series_.back();
+    r.push_back({"steps", double(steps_), "1"});
+    r.push_back({"unconverged_steps", double(unconverged_), "1"});
+    r.push_back({"rpm", omega_ * 60.0 / (2.0 * pi), "1/min"});
+    r.push_back({"torque", last.torque_f + last.torque_b, "N m"});
+    r.push_back({"torque_fluid", last.torque_f, "N m"});
+    r.push_back({"torque_beads", last.torque_b, "N m"});
+    r.push_back({"power", last.power, "W"});
+    // Over the second half of the run: the steady power and the balance's closure there.
+    const Row& mid = series_[series_.size() / 2];
+    const double span = last.t - mid.t;
+    if (span > 0) {
+      const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);
+      const double dE = last.energy - mid.energy;
+      r.push_back({"power_mean_second_half", W / span, "W"});
+      r.push_back({"energy_balance_second_half", W != 0 ? (W - D - dE) / W : 0.0, "1"});
+      r.push_back({"dissipation_share_fluid", D > 0 ? (last.diss_f - mid.diss_f) / D : 0.0, "1"});
+      r.push_back({"dissipation_share_granular", D > 0 ? (last.diss_g - mid.diss_g) / D : 0.0, "1"});
+      r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
+    }
+    r.push_back({"work", last.work, "J"});
+    r.push_back({"energy_change", last.energy - energy0_, "J"});
+    r.push_back({"dissipated", last.diss_f + last.diss_g + last.diss_d, "J"});
+    r.push_back({"energy_balance", last.work != 0 ? (last.work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_)) / last.work : 0.0, "1"});
+    r.push_back({"bead_mass", last.bead_mass, "kg"});
+    r.push_back({"open_volume", open_volume(), "m^3"});
+    r.push_back({"bead_mass_change_relative", (last.bead_mass - series_.front().bead_mass) / series_.front().bead_mass, "1"});
+    r.push_back({"suspension_volume_change_relative", (last.suspension - series_.front().suspension) / series_.front().suspension, "1"});
+    r.push_back({"air_volume_change_relative",
+                 series_.front().air > 0 ? (last.air - series_.front().air) / series_.front().air : 0.0, "1"});
+    r.push_back({"bead_fraction_max", last.rho_max / rho_bead_, "1"});
+    r.push_back({"bead_rho_max_over_rho_cp", last.rho_max / beads_->options().material.rho_cp, "1"});
+    const auto speeds = max_speeds();
+    r.push_back({"fluid_speed_max", speeds.first, "m/s"});
+    r.push_back({"bead_speed_max", speeds.second, "m/s"});
+    r.push_back({"kinetic_energy_fluid", last.ke_f, "J"});
+    r.push_back({"kinetic_energy_beads", last.ke_b, "J"});
+    return r;
+  }
+  void write_files(const std::string&) override { write_series(); }
+
+ private:
+  struct Rates {
+    double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0;
+  };
+  struct Row {
+    double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
+        diss_d, bead_mass, suspension, air, rho_max;
+  };
+
+  double spin_at(double t) const { return ramp_ > 0 ? omega_ * std::min(1.0, t / ramp_) : omega_; }
+  void set_spin(double t) {
+    spin_now_ = spin_at(t);
+    std::vector<double> om(grid_.cells(), 0.0);
+    for (std::size_t q = 0; q < om.size(); ++q) om[q] = solid_[q] ? spin_now_ : 0.0;
+    fluid_->set_solid(solid_, om);
+    beads_->set_solid(solid_, om);
+  }
+
+  // The beads at rest, settled: the discrete hydrostatic balance the granular stepper's faces
+  // hold, P(rho_j) - P(rho_{j+1}) = g h max((rho_j + rho_{j+1}) / 2, rho_floor), from a surface
+  // row partly filled at rho_co down to the floor, the same in every open cell of a row (a
+  // pressure uniform across the row is at rest around the disks too); the surface's height is
+  // found by bisection so that the beads' mass is mill.bead_filling of the open volume at rho_co.
+  std::vector<double> settled_rows(double s) const {
+    const granular::Material m = beads_->options().material;
+    const int n = grid_.n[1];
+    std::vector<double> rho(std::size_t(n), 0.0);
+    const int js = std::min(int(s), n - 1);
+    rho[std::size_t(js)] = (s - js) * m.rho_co;
+    const double floor = beads_->options().rho_floor, h = grid_.h[1], T = T0_;
+    for (int j = js - 1; j >= 0; --j) {
+      const double above = rho[std::size_t(j + 1)], P_above = granular::pressure(m, above, T);
+      double lo = 0.0, hi = m.rho_cp * (1.0 - 1e-12);
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const double need = P_above + g_ * h * std::max(0.5 * (mid + above), floor);
+        (granular::pressure(m, mid, T) > need ? hi : lo) = mid;
+      }
+      rho[std::size_t(j)] = 0.5 * (lo + hi);
+    }
+    return rho;
+  }
+  double row_volume(int j) const {
+    double V = 0;
+    for (int i = 0; i < grid_.n[0]; ++i)
+      if (!solid_[grid_.cell_index(i, j, 0)]) V += grid_.cell_volume(i, j, 0);
+    return V;
+  }
+  double open_volume() const {
+    double open = 0;
+    for (int j = 0; j < grid_.n[1]; ++j) open += row_volume(j);
+    return open;
+  }
+  void settle_beads() {
+    const double open = open_volume();
+    const double target = filling_ * beads_->options().material.rho_co * open;
+    auto mass = [&](double s) {
+      const auto rho = settled_rows(s);
+      double M = 0;
+      for (int j = 0; j < grid_.n[1]; ++j) M += rho[std::size_t(j)] * row_volume(j);
+      return M;
+    };
+    double lo = 0.0, hi = grid_.n[1] - 1e-9;
+    for (int it = 0; it < 100; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (mass(mid) > target ? hi : lo) = mid;
+    }
+    const auto rho = settled_rows(0.5 * (lo + hi));
+    const View rb = store_["b_rho"].view(), T = store_["b_T"].view();
+    for (int j = 0; j < grid_.n[1]; ++j)
+      for (int i = 0; i < grid_.n[0]; ++i) {
+        const bool s = solid_[grid_.cell_index(i, j, 0)];
+        rb(i, j) = s ? 0.0 : rho[std::size_t(j)];
+        T(i, j) = T0_;
+      }
+  }
+
+  // The derived output fields of the current state: phi_b, the dissipation rates, the shear stresses.
+  void after_commit() {
+    mill_->update_fields();
+    const Grid g = grid_;
+    const granular::Material m = beads_->options().material;
+    const ConstView rho = store_["b_rho"].view(), T = store_["b_T"].view(), mu = store_["f_mu"].view();
+    const ConstView open = store_["f_fluid"].view();
+    const View phi = store_["b_phi"].view(), vf = store_["m_visc_power_f"].view(), gp = store_["m_gran_power"].view();
+    const View tf = store_["m_tau_f"].view(), tb = store_["m_tau_b"].view();
+    const ConstView fu[3] = {store_["f_u"].view(), store_["f_v"].view(), store_["f_w"].view()};
+    const ConstView bu[3] = {store_["b_u"].view(), store_["b_v"].view(), store_["b_w"].view()};
+    const double rho_bead = rho_bead_, floor = beads_->options().rho_floor;
+    const double spin = spin_now_;
+    parallel_for("mill_derived", cell_box(g.n), [=](int i, int j, int k) {
+      if (open(i, j, k) < 0.5) {
+        phi(i, j, k) = vf(i, j, k) = gp(i, j, k) = tf(i, j, k) = tb(i, j, k) = 0.0;
+        return;
+      }
+      const double r = g.centre(0, i);
+      // Gradients from half differences, a wall or a solid taking its velocity at the face.
+      auto gradients = [&](const ConstView (&u)[3], double (&gr)[3][3]) {
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 3; ++d) gr[c][d] = 0.0;
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 2; ++d) {
+            double sum = 0.0;
+            for (int side = 0; side < 2; ++side) {
+              const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+              const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1];
+              const double sgn = side ? 1.0 : -1.0;
+              if (!outside && open(ni, nj, k) > 0.5) {
+                sum += sgn * (u[c](ni, nj, k) - u[c](i, j, k)) / g.h[d];
+              } else if (outside && d == 1 && side == 1 && c != 1) {
+                // the lid: free slip, no tangential gradient
+              } else {
+                const double rf = d == 0 ? g.face(0, side ? i + 1 : i) : r;
+                const double wall = (!outside && c == 2) ? spin * rf : 0.0;
+                sum += sgn * (wall - u[c](i, j, k)) / (0.5 * g.h[d]);
+              }
+            }
+            gr[c][d] = 0.5 * sum;
+          }
+      };
+      double gf[3][3], gb[3][3];
+      gradients(fu, gf);
+      gradients(bu, gb);
+      const strain::Invariants sf = strain::axisymmetric(gf, fu[0](i, j, k) / r, fu[2](i, j, k) / r);
+      const strain::Invariants sb = strain::axisymmetric(gb, bu[0](i, j, k) / r, bu[2](i, j, k) / r);
+      const double rb = rho(i, j, k), t = T(i, j, k);
+      const granular::Transport tr = granular::transport(m, rb, t);
+      const double fill = std::min(1.0, rb / floor);
+      phi(i, j, k) = rb / rho_bead;
+      vf(i, j, k) = 2.0 * mu(i, j, k) * sf.kk;
+      gp(i, j, k) = 1.5 * rb * tr.eps * t;
+      // |tau| = sqrt(tau : tau / 2) of the deviatoric shear stress 2 eta kappa'.
+      tf(i, j, k) = 2.0 * mu(i, j, k) * std::sqrt(std::max(0.0, 0.5 * (sf.kk - sf.div * sf.div / 3.0)));
+      tb(i, j, k) = 2.0 * fill * tr.eta * std::sqrt(std::max(0.0, 0.5 * (sb.kk - sb.div * sb.div / 3.0)));
+    });
+  }
+
+  // The rotor's torque and power from the wall stresses of both phases on its faces (the
+  // half-cell coupling mu / (h / 2) the viscous operators use, so that power and dissipation
+  // belong to the same discrete identity), and the viscous and granular dissipation rates.
+  Rates rates() const {
+    Rates out;
+    const Grid& g = grid_;
+    const granular::Material m = beads_->options().material;
+    const ConstView wf = store_["f_w"].view(), wb = store_["b_w"].view(), rho = store_["b_rho"].view(), T = store_["b_T"].view();
+    const ConstView mu_f[2] = {fluid_->face_viscosity(0), fluid_->face_viscosity(1)};
+    const double floor = beads_->options().rho_floor;
+    auto solid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)]; };
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (solid(i, j)) continue;
+        const double eta_b = std::min(1.0, rho(i, j, 0) / floor) * granular::transport(m, rho(i, j, 0), T(i, j, 0)).eta;
+        for (int d = 0; d < 2; ++d)
+          for (int side = 0; side < 2; ++side) {
+            const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+            if (!solid(ni, nj)) continue;
+            const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
+            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
+            const double kf = mu_f[d](fi, fj, 0) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
+            // The force on each phase, k (u_wall - u); the rotor feels its opposite: torque r F back.
+            out.torque_f -= kf * (wall - wf(i, j, 0)) * rf;
+            out.torque_b -= kb * (wall - wb(i, j, 0)) * rf;
+            out.power += (kf * (wall - wf(i, j, 0)) + kb * (wall - wb(i, j, 0))) * wall;
+          }
+      }
+    // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
+    // part with the hoop term; the transposed gradient is a boundary term for constant mu).
+    const ConstView open = store_["f_fluid"].view(), mu = store_["f_mu"].view();
+    const ConstView fu[3] = {store_["f_u"].view(), store_["f_v"].view(), store_["f_w"].view()};
+    const double spin = spin_now_;
+    double visc = 0.0;
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (open(i, j, 0) < 0.5) continue;
+        const double r = g.centre(0, i), V = g.cell_volume(i, j, 0);
+        visc += mu(i, j, 0) * V * (fu[0](i, j, 0) * fu[0](i, j, 0) + fu[2](i, j, 0) * fu[2](i, j, 0)) / (r * r);
+        for (int d = 0; d < 2; ++d)
+          for (int side = 0; side < 2; ++side) {
+            const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+            const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
+            const double A = g.face_area(d, fi, fj, 0), muf = mu_f[d](fi, fj, 0);
+            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1];
+            if (!outside && open(ni, nj, 0) > 0.5) {
+              if (side == 1)  // each interior face once
+                for (int c = 0; c < 3; ++c) {
+                  const double du = fu[c](ni, nj, 0) - fu[c](i, j, 0);
+                  visc += muf * A / g.h[d] * du * du;
+                }
+              continue;
+            }
+            if (outside && d == 0 && side == 0) continue;  // the axis (inside the shaft anyway)
+            const double rf = d == 0 ? g.face(0, fi) : r;
+            for (int c = 0; c < 3; ++c) {
+              if (outside && d == 1 && side == 1 && c != 1) continue;  // the free-slip lid
+              const double wall = (!outside && c == 2) ? spin * rf : 0.0, du = wall - fu[c](i, j, 0);
+              visc += muf * A / (0.5 * g.h[d]) * du * du;
+            }
+          }
+      }
+    out.visc_f = visc;
+    // The beads' granular dissipation 3/2 rho eps T (their fluctuation energy is 3/2 rho T).
+    const Grid gg = g;
+    out.gran = parallel_reduce("mill_granular_dissipation", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                               [=](int i, int j, int k) {
+                                 const double rb = rho(i, j, k), t = T(i, j, k);
+                                 return rb > 0 ? 1.5 * rb * granular::transport(m, rb, t).eps * t * gg.cell_volume(i, j, k) : 0.0;
+                               });
+    return out;
+  }
+
+  struct Energy {
+    double ke_f, ke_b, pe, thermal, bead_mass, suspension, air, rho_max;
+    double total() const { return ke_f + ke_b + pe + thermal; }
+  };
+  Energy energy_parts() const {
+    const Grid g = grid_;
+    const ConstView open = store_["f_fluid"].view(), rf = store_["f_rho"].view(), a = store_["f_alpha"].view();
+    const ConstView rb = store_["b_rho"].view(), T = store_["b_T"].view();
+    const ConstView fu = store_["f_u"].view(), fv = store_["f_v"].view(), fw = store_["f_w"].view();
+    const ConstView bu = store_["b_u"].view(), bv = store_["b_v"].view(), bw = store_["b_w"].view();
+    const double gz = g_;
+    struct Acc {
+      double v[8];
+    };
+    const Acc s = parallel_reduce(
+        "mill_energy", cell_box(g.n), Acc{{0, 0, 0, 0, 0, 0, 0, 0}},
+        [](Acc x, Acc y) {
+          for (int q = 0; q < 7; ++q) x.v[q] += y.v[q];
+          x.v[7] = std::max(x.v[7], y.v[7]);
+          return x;
+        },
+        [=](int i, int j, int k) {
+          Acc o{{0, 0, 0, 0, 0, 0, 0, 0}};
+          if (open(i, j, k) < 0.5) return o;
+          const double V = g.cell_volume(i, j, k), z = g.centre(1, j), r = rb(i, j, k);
+          o.v[0] = 0.5 * rf(i, j, k) * V * (fu(i, j, k) * fu(i, j, k) + fv(i, j, k) * fv(i, j, k) + fw(i, j, k) * fw(i, j, k));
+          o.v[1] = 0.5 * r * V * (bu(i, j, k) * bu(i, j, k) + bv(i, j, k) * bv(i, j, k) + bw(i, j, k) * bw(i, j, k));
+          o.v[2] = (rf(i, j, k) + r) * gz * z * V;
+          o.v[3] = 1.5 * r * T(i, j, k) * V;
+          o.v[4] = r * V;
+          o.v[5] = a(i, j, k) * V;
+          o.v[6] = (1.0 - a(i, j, k)) * V;
+          o.v[7] = r;
+          return o;
+        });
+    return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7]};
+  }
+  double energy() const { return energy_parts().total(); }
+  // The largest speed (all three components) of the fluid and of the beads (cells holding more
+  // than the empty fraction of beads), in the open cells.
+  std::pair<double, double> max_speeds() const {
+    const Grid g = grid_;
+    const ConstView open = store_["f_fluid"].view(), rb = store_["b_rho"].view();
+    const ConstView fu = store_["f_u"].view(), fv = store_["f_v"].view(), fw = store_["f_w"].view();
+    const ConstView bu = store_["b_u"].view(), bv = store_["b_v"].view(), bw = store_["b_w"].view();
+    const double floor = beads_->options().rho_floor;
+    auto mx = [](double a, double b) { return std::max(a, b); };
+    const double f = parallel_reduce("mill_fluid_speed", cell_box(g.n), 0.0, mx, [=](int i, int j, int k) {
+      return open(i, j, k) > 0.5 ? std::sqrt(fu(i, j, k) * fu(i, j, k) + fv(i, j, k) * fv(i, j, k) + fw(i, j, k) * fw(i, j, k)) : 0.0;
+    });
+    const double b = parallel_reduce("mill_bead_speed", cell_box(g.n), 0.0, mx, [=](int i, int j, int k) {
+      return open(i, j, k) > 0.5 && rb(i, j, k) > floor ? std::sqrt(bu(i, j, k) * bu(i, j, k) + bv(i, j, k) * bv(i, j, k) + bw(i, j, k) * bw(i, j, k)) : 0.0;
+    });
+    return {f, b};
+  }
+
+  Row row(double t) const {
+    const Energy e = energy_parts();
+    const Rates& q = last_;
+    return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, q.gran,
+            dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
+            e.suspension, e.air, e.rho_max};
+  }
+  static const char* header() {
+    return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
+           "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
+           "suspension_volume,air_volume,bead_rho_max\n";
+  }
+  void write_series() const {
+    if (dir_.empty()) return;
+    std::ostringstream o;
+    o.precision(10);
+    o << header();
+    for (const Row& r : series_) {
+      const double v[21] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
+                            r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max};
+      for (int q = 0; q < 21; ++q) o << (q ? "," : "") << v[q];
+      o << "\n";
+    }
+    write_text_atomic(dir_ + "/mill.csv", o.str());
+  }
+  // A resumed run: the rows of mill.csv up to the checkpoint's time.
+  void read_back_series() {
+    series_.clear();
+    std::ifstream in(dir_ + "/mill.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string cell;
+      double v[21];
+      int k = 0;
+      while (k < 21 && std::getline(ls, cell, ',')) v[k++] = std::strtod(cell.c_str(), nullptr);
+      if (k != 21 || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
+      series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
+                         v[17], v[18], v[19], v[20]});
+    }
+    if (series_.empty()) series_.push_back(row(t_now_));
+  }
+
+  Grid grid_;
+  FieldStore store_;
+  BoundarySet fbc_, bbc_;
+  std::unique_ptr<NsStepper> fluid_;
+  std::unique_ptr<GranularStepper> beads_;
+  std::unique_ptr<MillStepper> mill_;
+  std::vector<unsigned char> solid_;
+  std::vector<double> disks_;
+  std::string dir_;
+  double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
+  double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
+  double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
+  long long steps_ = 0, unconverged_ = 0;
+  Rates last_;
+  std::vector<Row> series_;
+};
+
+}  // namespace
+
+std::unique_ptr<Model> make_mill(Scene& scene) { return std::make_unique<MillModel>(scene); }
+
+}  // namespace slurry
