@@ -718,7 +718,7 @@ void GranularStepper::mass_update(double dt) {
       problem_ += " (the explicit granular pressure needs c dt < h and (zeta + eta) dt < rho h^2 / (2 dim); the semi-implicit granular pressure does not)";
     else
       problem_ += " (the linearised pressure step overshot: reduce time.cfl)";
-  } else if (!(lo.v >= 0)) {
+  } else if (!(lo.v >= -1e-9 * opt_.rho_floor)) {  // (a cell emptied exactly may keep -1e-15: round-off, a void)
     std::snprintf(buf, sizeof buf, "granular density negative: rho = %.6g kg/m^3 at %s (the advective CFL was exceeded)", lo.v,
                   cell_text(g, {lo.i, lo.j, lo.k}).c_str());
     problem_ = buf;

@@ -201,6 +201,24 @@ void MillStepper::share_projection() {
   }
 }
 
+// The fluid's in-plane cell velocities from its final, exactly divergence-free face velocities
+// (the mean of each cell's two faces per direction).
+void MillStepper::cells_from_faces() {
+  const Grid g = s_.grid();
+  const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
+  const bool masks = open.p != nullptr;
+  const char* xyz = "xyz";
+  for (int d = 0; d < g.dim; ++d) {
+    const ConstView U = s_[fluid_.field(std::string("U_adv_next_") + xyz[d])].cview();
+    const View u = s_[fluid_.candidates()[std::size_t(d)]].view();
+    const int di = d == 0, dj = d == 1, dk = d == 2;
+    parallel_for("mill_cells_from_faces", cell_box(g.n), [=](int i, int j, int k) {
+      if (masks && open(i, j, k) < 0.5) return;
+      u(i, j, k) = 0.5 * (U(i, j, k) + U(i + di, j + dj, k + dk));
+    });
+  }
+}
+
 SolveStats MillStepper::step(double dt) {
   const profile::Scope scope("mill: step");
   const Grid g = s_.grid();
@@ -213,6 +231,7 @@ SolveStats MillStepper::step(double dt) {
   }
   const SolveStats st = fluid_.step(dt);
   share_projection();
+  if (opt_.cells_from_faces) cells_from_faces();
   beads_.finish(dt);
   return st;
 }

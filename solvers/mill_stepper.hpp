@@ -15,7 +15,9 @@
 //     law's slip at any beta dt / rho; the projection that follows moves the fluid by gamma_f of
 //     its pressure force (drag::fluid_force_response: the beads locked to the fluid take the
 //     rest), and the beads take their share gamma_s of it after the final projection.
-//  4. The beads' faces, pressure correction, mass and temperature (GranularStepper::finish).
+//  4. The fluid's in-plane cell velocities become the means of their final faces (see
+//     cells_from_faces below), and the beads take their faces, pressure correction, mass and
+//     temperature (GranularStepper::finish).
 // With `implicit = false` the drag is an explicit force from the state's slip (both phases), and
 // no factor: the classical scheme, stable only while beta dt (1/rho_b + 1/rho_f) < 2, kept to show
 // where it fails.
@@ -41,6 +43,12 @@ struct MillCouplingOptions {
   double bead_density = 6000.0;     // rho_bead [kg/m^3]: phi_b = rho_b / rho_bead
   double bead_diameter = 0.8e-3;    // d [m]
   bool implicit = true;
+  // The fluid's in-plane cell velocities after each step: the mean of the two faces of its final
+  // projection (true), or the approximate projection's own (false). The drag pair works cell by
+  // cell, and where beta jumps from cell to cell (a bed's edge) it feeds the collocated
+  // checkerboard the approximate projection cannot see: a settling column's liquid reached 2-9 %
+  // of the beads' speed and the liquid in a fixed bed flowed at 1.37 U (tests/test_mill.cpp).
+  bool cells_from_faces = true;
 };
 
 class MillStepper {
@@ -74,6 +82,7 @@ class MillStepper {
   void drag_coefficients(double dt);
   void exchange(const std::vector<std::string>& predicted, double dt, bool last);
   void share_projection();
+  void cells_from_faces();
 
   FieldStore& s_;
   BoundarySet bc_;

@@ -181,9 +181,9 @@ TEST_CASE("mill.beads_settle_at_the_drag_laws_terminal_velocity_dilute_and_dense
   // A closed column 0.1 m tall, beads spread through it at a fraction of 0.05 (Wen-Yu) or 0.3
   // (Ergun): mid-column they fall at the velocity whose drag carries their weight, reached in a
   // few relaxation times (rho_bead d^2 / (18 mu) = 11 ms) before the bed forming at the bottom
-  // is a cell deep (t = 0.038 s). Then the bed's edge, where the drag jumps from cell to cell,
-  // excites the collocated liquid's checkerboard mode, which the approximate projection does not
-  // see (docs/mill.md, known limits): the run goes on to 0.3 s to bound it.
+  // is a cell deep (t = 0.038 s). The run goes on to 0.3 s: the bed's edge, where the drag jumps
+  // from cell to cell, fed the collocated liquid's checkerboard (up to 9 % of v_t) until the
+  // liquid's cells took their velocity from its faces (MillCouplingOptions::cells_from_faces).
   const double g = 9.81;
   for (double phi : {0.05, 0.3}) {
     Box box({4, 40, 1}, {0.01, 0.1, 0}, column(), column(), g, true);
@@ -209,7 +209,7 @@ TEST_CASE("mill.beads_settle_at_the_drag_laws_terminal_velocity_dilute_and_dense
                      << " m/s; the liquid's checkerboard up to t = 0.3 s: " << u_late << " m/s");
     CHECK(-v_early == test::near(vt).epsilon(3e-3));  // measured 0.2 % (dilute, still relaxing) and 1e-5
     CHECK(std::fabs(u_early) < 1e-9);  // the incompressible liquid in a closed column cannot move
-    CHECK(u_late < 0.1 * vt);          // bounded (measured 2-9 % of v_t)
+    CHECK(u_late < 1e-9);              // measured 1.5e-11 and 4.1e-11 m/s
   }
 }
 
@@ -235,20 +235,20 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
   MESSAGE("at rest after 0.2 s: bead speed " << r.results.at("bead_speed_max") << " m/s, fluid " << r.results.at("fluid_speed_max")
                                              << " m/s; kinetic energy " << r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid")
                                              << " J against M g H = " << M * gH << " J");
-  // Spurious velocities (measured 1.4e-3 and 4.2e-4 m/s: the bed's partly filled surface cells
-  // and the liquid's checkerboard at the bed's edge, docs/mill.md) against sqrt(g H) = 1.4 m/s.
+  // Spurious velocities (measured 1.3e-3 and 3.6e-5 m/s: the bed's partly filled surface cells,
+  // docs/mill.md) against sqrt(g H) = 1.4 m/s.
   CHECK(r.results.at("bead_speed_max") < 2e-3 * std::sqrt(gH));
-  CHECK(r.results.at("fluid_speed_max") < 1e-3 * std::sqrt(gH));
+  CHECK(r.results.at("fluid_speed_max") < 1e-4 * std::sqrt(gH));
   CHECK(r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid") < 1e-8 * M * gH);
   CHECK(r.results.at("power") == 0.0);
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
-  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW. Masses to round-off;
-  // the energy balance (shaft work = dissipation + the change of kinetic, potential and thermal
-  // energy) is measured over the second half: it leaves 23 % unaccounted at this grid (the
-  // schemes' own dissipation, first-order upwind transport of the beads' momentum above all:
-  // docs/mill.md). The issue's 1 % is not met; the check bounds it and its sign (no energy made).
+  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (982 W). Masses to
+  // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
+  // and thermal energy) over the second half leaves 23 % unaccounted at this grid, 12 % at
+  // 50 x 200 (the schemes' own dissipation, first order: docs/mill.md). The issue's 1 % is not
+  // met; the check bounds it and its sign (no energy made).
   const slurry::test::Ran r = run_mill({"time.t_end=0.2", "output.interval=0"}, "spin");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
@@ -284,4 +284,63 @@ TEST_CASE("mill.stiff_drag_and_compaction_fail_explicitly_where_the_implicit_sch
   CHECK(ex.outcome.code == 3);
   MESSAGE("explicit pressure: " << ex.outcome.message);
   CHECK(ex.outcome.message.find("close packing") != std::string::npos);
+}
+
+TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
+  // Suspension pushed down at U = 1 mm/s through a dense bed (fraction 0.6, 30 mm deep) held by a
+  // screen (the beads' wall at the floor; the liquid leaves through a pressure outlet there),
+  // 2 s at the beads' own step (beta dt / rho_f = 25 at 0.01 s): the bed compacts to 0.639
+  // under its weight and the drag and creeps on at 0.18 U. Beyond hydrostatics the liquid loses
+  // the integral of beta (v - u) over the bed, whose Gidaspow-Ergun branch at the mean fraction
+  // is 150 phi^2 mu U / (eps d^2) + 1.75 phi rho_f U^2 / d per metre at the seed's slip (its
+  // equations carry no eps on the liquid: Ergun's superficial form differs by eps^2, docs/mill.md).
+  // Measured: the drop is 7.5 % below the integral and 13 % below Ergun at the mean fraction; the
+  // gap to the integral is not explained (docs/mill.md, known limits). Without cells_from_faces
+  // the liquid in the bed flowed at 1.37 U and the drop was 46 % above.
+  const double U = 1e-3, g = 9.81, h = 0.05 / 40, phi0 = 0.6;
+  BoundarySet fbc, bbc;
+  fbc.face[0].type = fbc.face[1].type = bbc.face[0].type = bbc.face[1].type = BcType::periodic;
+  fbc.face[2].type = BcType::outflow;
+  fbc.face[3].type = BcType::inflow;
+  fbc.face[3].velocity = {0.0, -U, 0.0};
+  bbc.face[2].type = bbc.face[3].type = BcType::no_slip;
+  Box box({4, 40, 1}, {0.005, 0.05, 0}, fbc, bbc, g, true);
+  {
+    const View rb = box.store["b_rho"].view(), T = box.store["b_T"].view(), vf = box.store["f_v"].view();
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 4; ++i) {
+        rb(i, j) = j < 24 ? phi0 * 6000.0 : 0.0;
+        T(i, j) = 1e-6;
+        vf(i, j) = -U;
+      }
+    box.beads->prepare();
+    box.fluid->project_initial();
+  }
+  double t = 0.0;
+  std::string limit;
+  while (t < 2.0) {
+    const double step = std::min({box.mill->stable_dt(0.5, limit), 0.01, 2.0 - t});
+    box.step(step);
+    t += step;
+  }
+  box.mill->update_fields();
+  const ConstView p = box.store["f_p"].view(), beta = box.store["m_beta"].view(), rb = box.store["b_rho"].view();
+  const ConstView vb = box.store["b_v"].view(), vf = box.store["f_v"].view();
+  // Between rows 2 and 20 (inside the bed): the frictional drop and the drag law's integral.
+  const int a = 2, b = 20;
+  const double L = (b - a) * h;
+  const double friction = (p(1, b) - p(1, a)) + 1700.0 * g * L;
+  double integral = 0.0, phi_mean = 0.0;
+  for (int j = a; j < b; ++j) {
+    integral += 0.5 * h * (beta(1, j) * (vb(1, j) - vf(1, j)) + beta(1, j + 1) * (vb(1, j + 1) - vf(1, j + 1)));
+    phi_mean += 0.5 * (rb(1, j) + rb(1, j + 1)) / 6000.0 / (b - a);
+  }
+  const double eps = 1.0 - phi_mean;
+  const double ergun = L * (150.0 * phi_mean * phi_mean * 0.02 * U / (eps * 0.64e-6) + 1.75 * phi_mean * 1700.0 * U * U / 0.8e-3);
+  MESSAGE("frictional drop " << friction << " Pa, integral of beta (v - u) " << integral << " Pa, Ergun at the mean fraction "
+                             << phi_mean << ": " << ergun << " Pa; beads at " << vb(1, 10) << " m/s, liquid " << vf(1, 10) << " m/s");
+  CHECK(vf(1, 10) == test::near(-U).epsilon(1e-4));  // incompressible: U through every row
+  CHECK(friction == test::near(integral).epsilon(0.1));
+  CHECK(friction == test::near(ergun).epsilon(0.15));
+  CHECK(std::fabs(vb(1, 10)) < 0.25 * U);
 }
