@@ -291,7 +291,7 @@ class MillModel final : public Model {
     return std::max(omega_ * R_, std::sqrt(g_ * H_));
   }
   std::vector<std::string> warnings() const override {
-    if (cfl_ > 0.3) return {"time.cfl = " + std::to_string(cfl_) + ": the two-fluid steps at 1000:1 need 0.1-0.3 (docs/ns.md)"};
+    if (cfl_ > 0.1) return {"time.cfl = " + std::to_string(cfl_) + ": the swirling free surface at 1000:1 blew up at 0.2 (docs/mill.md)"};
     return {};
   }
 

@@ -22,7 +22,7 @@ MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepp
     throw std::invalid_argument("mill: the beads' close packing rho_cp exceeds their own density (a bead fraction above 1)");
   nc_ = fluid_.components();
   const char* xyz = "xyz";
-  for (const char* n : {"beta", "drag_power", "gamma_f", "gamma_s"}) s_.add(field(n), "");
+  for (const char* n : {"beta", "drag_power", "gamma_f", "gamma_s", "lock"}) s_.add(field(n), "");
   for (int c = 0; c < nc_; ++c) {
     vpred_.push_back(field("vpred_") + std::to_string(c));
     upre_.push_back(field("upre_") + std::to_string(c));
@@ -75,9 +75,10 @@ void MillStepper::drag_coefficients(double dt) {
   const double rho_bead = opt_.bead_density, d = opt_.bead_diameter;
   const bool implicit = opt_.implicit;
   const View beta = s_[field("beta")].view(), gf = s_[field("gamma_f")].view(), gs = s_[field("gamma_s")].view();
-  const View power = s_[field("drag_power")].view();
+  const View power = s_[field("drag_power")].view(), lock = s_[field("lock")].view();
   parallel_for("mill_drag_coefficients", cell_box(g.n), [=](int i, int j, int k) {
     if (masks && open(i, j, k) < 0.5) {
+      lock(i, j, k) = 0.0;
       beta(i, j, k) = 0.0;
       power(i, j, k) = 0.0;
       gf(i, j, k) = 1.0;
@@ -90,6 +91,9 @@ void MillStepper::drag_coefficients(double dt) {
     const double b = bead_drag::beta(law, rb(i, j, k) / rho_bead, rho_f, mu_f, d, std::sqrt(w2));
     beta(i, j, k) = b;
     power(i, j, k) = b * w2;
+    // How far the drag locks the slip over the step, 1 - exp(-k dt), k = beta (1/rho_b + 1/rho_f).
+    const double ms = rb(i, j, k);
+    lock(i, j, k) = ms > 0.0 ? -std::expm1(-b * dt * (1.0 / ms + 1.0 / rho_f)) : 0.0;
     const drag::Response q = implicit ? drag::fluid_force_response(rb(i, j, k), rho_f, b, dt) : drag::Response{1.0, 0.0};
     gf(i, j, k) = q.fluid;
     gs(i, j, k) = q.solid;
@@ -202,7 +206,10 @@ void MillStepper::share_projection() {
 }
 
 // The fluid's in-plane cell velocities from its final, exactly divergence-free face velocities
-// (the mean of each cell's two faces per direction).
+// (the mean of each cell's two faces per direction), as far as the drag locks the slip there:
+// u = l U_faces + (1 - l) u with l = 1 - exp(-k dt). Where there are no beads (the air, the clear
+// suspension) the approximate projection's own cell velocity stays: replacing it there too made
+// the swirling free surface blow up at 2000 rpm on 50 x 200.
 void MillStepper::cells_from_faces() {
   const Grid g = s_.grid();
   const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
@@ -212,9 +219,11 @@ void MillStepper::cells_from_faces() {
     const ConstView U = s_[fluid_.field(std::string("U_adv_next_") + xyz[d])].cview();
     const View u = s_[fluid_.candidates()[std::size_t(d)]].view();
     const int di = d == 0, dj = d == 1, dk = d == 2;
+    const ConstView l = s_[field("lock")].cview();
     parallel_for("mill_cells_from_faces", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && open(i, j, k) < 0.5) return;
-      u(i, j, k) = 0.5 * (U(i, j, k) + U(i + di, j + dj, k + dk));
+      const double faces = 0.5 * (U(i, j, k) + U(i + di, j + dj, k + dk));
+      u(i, j, k) = l(i, j, k) * faces + (1.0 - l(i, j, k)) * u(i, j, k);
     });
   }
 }

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Virtual performance tests of the mill (scenes/mill.toml, docs/mill.md): the rotational speed
+# swept over 1000-3000 rpm (five values), each run to t = 0.2 s (the rotor ramped up over
+# 0.05 s; the power is steady after about 0.1 s), at the scene's quick 25 x 100 grid unless GRID is
+# set. Writes mill_sweep.csv (shaft power over the second half, torque of each phase, power and
+# Reynolds numbers on the disks' diameter and the suspension, the energy balance's residual, the
+# dissipation shares, the beads' compaction, steps and wall time) and, through
+# bench/plot_mill_sweep.py, mill_sweep.png (power against speed, power number against Reynolds
+# number, the residual) and mill_distributions.png (volume-weighted histograms of the beads'
+# shear stress and of the granular dissipation rate at the end of each run). The chamber is
+# closed: the throughput axis of the issue is not built (docs/mill.md).
+#   bench/mill_sweep.sh [OUT_DIR]      (default results/bench/mill_sweep; GRID=50,200 for a finer one)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-results/bench/mill_sweep}
+grid=${GRID:-25,100}
+mkdir -p "$out"
+csv="$out/mill_sweep.csv"
+echo "rpm,grid,exit,power_W,torque_Nm,torque_beads_Nm,torque_fluid_Nm,power_number,reynolds,energy_balance_residual,share_granular,share_viscous,share_drag,bead_rho_max_over_rho_cp,steps,wall_s,machine" > "$csv"
+for rpm in 1000 1500 2000 2500 3000; do
+  name=rpm_$rpm
+  code=0
+  build/bin/slurry run scenes/mill.toml --set mill.rpm=$rpm --set "grid.n=[$grid]" --set time.t_end=0.2 --set output.interval=0 \
+    --threads 1 --out "$out/$name" > "$out/$name.log" 2>&1 || code=$?
+  s="$out/$name/summary.csv"
+  get() { awk -F, -v k="$1" '$1 == k {print $2}' "$s"; }
+  wall=$(grep -o 'wall [0-9.]* s' "$out/$name.log" | tail -1 | awk '{print $2}')
+  P=$(get power_mean_second_half)
+  P=${P:-nan}
+  # Np = P / (rho n^3 D^5), Re = rho n D^2 / mu: n [1/s], D the disks' diameter, the suspension's rho and mu.
+  read -r Np Re < <(awk -v P="$P" -v rpm=$rpm 'BEGIN {n = rpm / 60; D = 0.08; rho = 1700; mu = 0.02; print P / (rho * n^3 * D^5), rho * n * D^2 / mu}')
+  echo "$rpm,${grid/,/x},$code,$P,$(get torque),$(get torque_beads),$(get torque_fluid),$Np,$Re,$(get energy_balance_second_half),$(get dissipation_share_granular),$(get dissipation_share_fluid),$(get dissipation_share_drag),$(get bead_rho_max_over_rho_cp),$(get steps),$wall,$(nproc) cores $(uname -m)" >> "$csv"
+done
+cat "$csv"
+/usr/bin/python3 bench/plot_mill_sweep.py "$out"
