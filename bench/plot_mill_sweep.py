@@ -35,7 +35,8 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(out, "mill_sweep.png"), dpi=110)
     fig, ax = plt.subplots(1, 2, figsize=(12, 4))
-    for run in sorted(glob.glob(os.path.join(out, "rpm_*")), key=lambda s: int(s.rsplit("_", 1)[1])):
+    runs = [d for d in glob.glob(os.path.join(out, "rpm_*")) if os.path.isdir(d)]
+    for run in sorted(runs, key=lambda s: int(s.rsplit("_", 1)[1])):
         snaps = sorted(glob.glob(os.path.join(run, "snapshot_*.h5")))
         if not snaps:
             continue
