@@ -10,6 +10,7 @@
 #include "core/atomic_file.hpp"
 #include "core/parallel.hpp"
 #include "kernels/granular_laws.hpp"
+#include "kernels/mixture.hpp"
 #include "kernels/strain_rate.hpp"
 #include "solvers/mill_stepper.hpp"
 
@@ -483,7 +484,14 @@ class MillModel final : public Model {
     const Grid& g = grid_;
     const granular::Material m = beads_->options().material;
     const ConstView wf = store_["f_w"].view(), wb = store_["b_w"].view(), rho = store_["b_rho"].view(), T = store_["b_T"].view();
-    const ConstView mu_f[2] = {fluid_->face_viscosity(0), fluid_->face_viscosity(1)};
+    // The fluid's viscosity on a face as its viscous step has it (kernels/mixture.hpp: the mean of
+    // the two cells; a solid's or a wall's face takes the open cell's), from the state's cell mu:
+    // the stepper's own face fields are work fields a restart does not restore.
+    const ConstView mu_c = store_["f_mu"].view();
+    auto mu_face = [&](int i, int j, int ni, int nj) {
+      const bool inside = ni >= 0 && nj >= 0 && ni < g.n[0] && nj < g.n[1] && !solid_[g.cell_index(ni, nj, 0)];
+      return inside ? mixture::face_viscosity(mu_c(i, j, 0), mu_c(ni, nj, 0)) : mu_c(i, j, 0);
+    };
     const double floor = beads_->options().rho_floor;
     auto solid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)]; };
     for (int j = 0; j < g.n[1]; ++j)
@@ -496,7 +504,7 @@ class MillModel final : public Model {
             if (!solid(ni, nj)) continue;
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
-            const double kf = mu_f[d](fi, fj, 0) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
+            const double kf = mu_face(i, j, ni, nj) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
             // The force on each phase, k (u_wall - u); the rotor feels its opposite: torque r F back.
             out.torque_f -= kf * (wall - wf(i, j, 0)) * rf;
             out.torque_b -= kb * (wall - wb(i, j, 0)) * rf;
@@ -518,7 +526,7 @@ class MillModel final : public Model {
           for (int side = 0; side < 2; ++side) {
             const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
-            const double A = g.face_area(d, fi, fj, 0), muf = mu_f[d](fi, fj, 0);
+            const double A = g.face_area(d, fi, fj, 0), muf = mu_face(i, j, ni, nj);
             const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1];
             if (!outside && open(ni, nj, 0) > 0.5) {
               if (side == 1)  // each interior face once

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -344,4 +345,40 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
   CHECK(friction == test::near(integral).epsilon(0.1));
   CHECK(friction == test::near(ergun).epsilon(0.15));
   CHECK(std::fabs(vb(1, 10)) < 0.25 * U);
+}
+
+#include <filesystem>
+#include <iterator>
+
+#include "core/snapshot.hpp"
+
+TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
+  // 0.02 s in one run, or 0.01 s (mid-ramp: the rotor's speed comes from the time) and a restart
+  // from its checkpoint: the same state bit for bit, the same mill.csv (rows before the restart
+  // read back from the folder) and the same energy balance (its integrals in the checkpoint).
+  const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
+  const auto dir = slurry::test::scratch_dir("mill_restart");
+  const std::vector<std::string> common = {"grid.n=[10,40]", "output.interval=0.01"};
+  auto with = [&](const std::string& t_end) {
+    std::vector<std::string> s = common;
+    s.push_back("time.t_end=" + t_end);
+    return s;
+  };
+  const slurry::test::Ran full = slurry::test::run_file(file, with("0.02"), (dir / "full").string());
+  REQUIRE(full.outcome.code == exit_ok);
+  REQUIRE(slurry::test::run_file(file, with("0.01"), (dir / "split").string()).outcome.code == exit_ok);
+  const slurry::test::Ran rest = slurry::test::run_file(file, with("0.02"), (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
+  REQUIRE(rest.outcome.code == exit_ok);
+  CHECK(rest.outcome.step == full.outcome.step);
+  const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
+  const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
+  for (const auto& [name, f] : a.fields) CHECK_MESSAGE(f.values == b.fields.at(name).values, name);
+  auto text_of = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string ma = text_of(dir / "full" / "mill.csv"), mb = text_of(dir / "split" / "mill.csv");
+  CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
+  CHECK(ma == mb);
+  for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque"}) CHECK(full.results.at(k) == rest.results.at(k));
 }
