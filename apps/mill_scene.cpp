@@ -307,7 +307,10 @@ class MillModel final : public Model {
     r.push_back({"torque_beads", last.torque_b, "N m"});
     r.push_back({"power", last.power, "W"});
     // Over the second half of the run: the steady power and the balance's closure there.
-    const Row& mid = series_[series_.size() / 2];
+    // (the first row at or after half the run's time: rows are per step, not evenly spaced)
+    std::size_t half = 0;
+    while (half + 1 < series_.size() && series_[half].t < 0.5 * last.t) ++half;
+    const Row& mid = series_[half];
     const double span = last.t - mid.t;
     if (span > 0) {
       const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);

@@ -20,7 +20,7 @@ echo "rpm,grid,exit,power_W,torque_Nm,torque_beads_Nm,torque_fluid_Nm,power_numb
 for rpm in 1000 1500 2000 2500 3000; do
   name=rpm_$rpm
   code=0
-  build/bin/slurry run scenes/mill.toml --set mill.rpm=$rpm --set "grid.n=[$grid]" --set time.t_end=0.2 --set output.interval=0 \
+  ${SLURRY:-build/bin/slurry} run scenes/mill.toml --set mill.rpm=$rpm --set "grid.n=[$grid]" --set time.t_end=0.2 --set output.interval=0 \
     --threads 1 --out "$out/$name" > "$out/$name.log" 2>&1 || code=$?
   s="$out/$name/summary.csv"
   get() { awk -F, -v k="$1" '$1 == k {print $2}' "$s"; }

@@ -476,7 +476,7 @@ void GranularStepper::predictor(double dt) {
     // advanced by the upwind cell's own pressure and gravity over the step, as the cell's own
     // value is (implicitly). With v^n, a uniform flow under a force F accelerates by
     // F / (rho + dt * inflow), 1 / (1 + CFL) of it: a settling cloud's terminal velocity under
-    // drag is 5 % low at CFL 0.05 (tests/test_mill.cpp).
+    // drag came out 4 % low at CFL 0.05 (tests/test_mill.cpp).
     const View carried = vw(field("carried"));
     const double advance = opt_.advanced_inflow && c < g.dim ? dt : 0.0;
     parallel_for("granular_carried_velocity", cell_box(g.n), [=](int i, int j, int k) {

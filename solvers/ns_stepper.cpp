@@ -432,6 +432,7 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
     const View q = s_[cell[std::size_t(d)]].view();
     const ConstView gp = s_[face_field("gp_", d)].view();
     const View gout = keep ? s_[face_field(gradient, d)].view() : View{};
+    const ConstView ff = factor ? s_[beta_factor_[std::size_t(d)]].cview() : ConstView{};
     parallel_for("ns_cell_correction", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) {
         if (keep) gout(i, j, k) = gp(i, j, k);
@@ -439,10 +440,20 @@ SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cel
       }
       int hi[3] = {i, j, k};
       hi[d] += 1;
-      const double c = 0.5 * ((post(i, j, k) - pre(i, j, k)) + (post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2])));
+      const double lo_c = post(i, j, k) - pre(i, j, k), hi_c = post(hi[0], hi[1], hi[2]) - pre(hi[0], hi[1], hi[2]);
+      if (factor) {
+        // The pressure force itself is the mean of the faces' corrections without their factors;
+        // the cell keeps its own share of it (the faces' factors are the means of two cells', so
+        // the mean of the factored corrections gave a cell beside a jump of the factor its
+        // neighbour's share: a checkerboard source at a bed's edge).
+        const double force = 0.5 * (lo_c / ff(i, j, k) + hi_c / ff(hi[0], hi[1], hi[2]));
+        q(i, j, k) += fac(i, j, k) * force;
+        if (keep) gout(i, j, k) = gp(i, j, k) - force;
+        return;
+      }
+      const double c = 0.5 * (lo_c + hi_c);
       q(i, j, k) += c;
-      // p^{n+1} = p^n + the increment found here (of which the fluid kept the factor).
-      if (keep) gout(i, j, k) = gp(i, j, k) - (factor ? c / fac(i, j, k) : c);
+      if (keep) gout(i, j, k) = gp(i, j, k) - c;  // p^{n+1} = p^n + the increment found here
     });
   }
   return st;

@@ -31,6 +31,9 @@ TEST_CASE("mill.drag_law_gidaspow_branches_and_limits") {
         test::near(bead_drag::wen_yu(0.2, rho_f, mu_f, d, 0.01)).epsilon(1e-15));
   CHECK(bead_drag::beta(bead_drag::Law::gidaspow, 0.2001, rho_f, mu_f, d, 0.01) ==
         test::near(bead_drag::ergun(0.2001, rho_f, mu_f, d, 0.01)).epsilon(1e-15));
+  // Wen-Yu above Re = 1000: C_d = 0.44 (slip 20 m/s: Re = 0.9 * 1700 * 20 * 8e-4 / 0.02 = 1224).
+  const double fast = 0.75 * 0.44 * 0.1 * 0.9 * 1700 * 20.0 / 8e-4 * std::pow(0.9, -2.65);
+  CHECK(bead_drag::beta(bead_drag::Law::gidaspow, 0.1, rho_f, mu_f, d, 20.0) == test::near(fast).epsilon(1e-13));
   // No beads, no drag.
   CHECK(bead_drag::beta(bead_drag::Law::gidaspow, 0.0, rho_f, mu_f, d, 0.01) == 0.0);
 }
