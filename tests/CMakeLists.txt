@@ -43,6 +43,9 @@ foreach(t check_exit_codes run_outputs interrupt_restart keys_doc bad_inputs pro
   set_tests_properties(cli.${t} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# docs/equations.md against the code: every file, function and test it names exists.
+add_test(NAME docs.equations_table COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/equations_table.sh ${CMAKE_SOURCE_DIR})
+
 # The XDMF index against the rules ParaView's readers follow (no ParaView needed).
 add_test(NAME core.xdmf_layout COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/xdmf_layout.sh
          $<TARGET_FILE:slurry> ${CMAKE_SOURCE_DIR})
