@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -174,7 +176,9 @@ class MillModel final : public Model {
       scene.error("mill", e.what());
       scene.throw_if_errors();
     }
-    for (const char* n : {"b_phi", "m_visc_power_f", "m_gran_power", "m_tau_f", "m_tau_b"}) store_.add(n, "");
+    for (const auto& [n, unit] : std::vector<std::pair<const char*, const char*>>{
+             {"b_phi", "1"}, {"m_visc_power_f", "W/m^3"}, {"m_gran_power", "W/m^3"}, {"m_tau_f", "Pa"}, {"m_tau_b", "Pa"}})
+      store_.add(n, unit);
     hmin_ = std::min(grid_.h[0], grid_.h[1]);
     u_scale_ = std::max({std::sqrt(g_ * H_), 0.2 * omega_ * r_disk_, 1e-3});
   }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -98,7 +100,9 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
     s_.add(p + "eta_" + xyz_name(d), "Pa s");
     s_.add(p + "rhof_" + xyz_name(d), "kg/m^3");
   }
-  for (const char* n : {"P", "eta", "zeta", "lambda", "c2", "dP", "rho_star"}) s_.add(p + n, "");
+  for (const auto& [n, unit] : std::vector<std::pair<const char*, const char*>>{
+           {"P", "Pa"}, {"eta", "Pa s"}, {"zeta", "Pa s"}, {"lambda", "kg/(m s)"}, {"c2", "m^2/s^2"}, {"dP", "Pa"}, {"rho_star", "kg/m^3"}})
+    s_.add(p + n, unit);
   s_.add(p + "carried", "m/s");  // the predictor's upwind velocity
   if (opt_.pressure == GranularPressure::explicit_update) s_.add(p + "P_momentum", "Pa");
   state_ = {p + "rho"};

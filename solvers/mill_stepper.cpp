@@ -1,6 +1,8 @@
 #include "solvers/mill_stepper.hpp"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <cstdio>
 #include <stdexcept>
 
@@ -22,7 +24,9 @@ MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepp
     throw std::invalid_argument("mill: the beads' close packing rho_cp exceeds their own density (a bead fraction above 1)");
   nc_ = fluid_.components();
   const char* xyz = "xyz";
-  for (const char* n : {"beta", "drag_power", "gamma_f", "gamma_s", "lock"}) s_.add(field(n), "");
+  for (const auto& [n, unit] : std::vector<std::pair<const char*, const char*>>{
+           {"beta", "kg/(m^3 s)"}, {"drag_power", "W/m^3"}, {"gamma_f", "1"}, {"gamma_s", "1"}, {"lock", "1"}})
+    s_.add(field(n), unit);
   for (int c = 0; c < nc_; ++c) {
     vpred_.push_back(field("vpred_") + std::to_string(c));
     upre_.push_back(field("upre_") + std::to_string(c));
