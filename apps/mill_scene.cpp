@@ -51,6 +51,9 @@ Schema mill_schema() {
   s.choice("mill.drag_scheme", "implicit", {"implicit", "explicit"},
            "implicit: the exact drag pair with the phases' other forces held over the step (any beta dt / rho); explicit: a "
            "force from the slip at the step's start, stable only while beta dt (1/rho_b + 1/rho_f) < 2 (refused beyond)");
+  s.boolean("mill.fluctuation_damping", false,
+            "the liquid damps the beads' fluctuations: a sink -2 beta T in the temperature equation (Gidaspow's -3 beta Theta; "
+            "not in the seed's equations). Without it dilute beads sheared at the disks' rims heat without bound on fine grids");
   s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
            "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
   s.real("mill.solver_tol", 1e-9, "1", "relative residual of the multigrid solves").range(1e-15, 1e-3);
@@ -165,6 +168,7 @@ class MillModel final : public Model {
     m.bead_density = rho_bead_;
     m.bead_diameter = d_;
     m.implicit = scene.get_string("mill.drag_scheme") == "implicit";
+    m.fluctuation_damping = scene.get_bool("mill.fluctuation_damping");
     cfl_ = scene.get_real("time.cfl");
     dt_fixed_ = scene.get_real("time.dt");
     scene.throw_if_errors();
@@ -285,7 +289,7 @@ class MillModel final : public Model {
     work_ += 0.5 * (last_.power + now.power) * dt_;
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
     diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
-    diss_d_ += drag;
+    diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
     last_ = now;
     series_.push_back(row(t_now_));
   }
@@ -348,7 +352,7 @@ class MillModel final : public Model {
 
  private:
   struct Rates {
-    double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0;
+    double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0, damp = 0;
   };
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
@@ -555,11 +559,16 @@ class MillModel final : public Model {
     out.visc_f = visc;
     // The beads' granular dissipation 3/2 rho eps T (their fluctuation energy is 3/2 rho T).
     const Grid gg = g;
+    // With mill.fluctuation_damping the liquid takes 3/2 rho (2 beta / rho) T = 3 beta T more (the
+    // drag's share: booked with the drag).
+    const ConstView damping = store_["m_T_damping"].view();
     out.gran = parallel_reduce("mill_granular_dissipation", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
                                [=](int i, int j, int k) {
                                  const double rb = rho(i, j, k), t = T(i, j, k);
                                  return rb > 0 ? 1.5 * rb * granular::transport(m, rb, t).eps * t * gg.cell_volume(i, j, k) : 0.0;
                                });
+    out.damp = parallel_reduce("mill_fluctuation_damping", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                               [=](int i, int j, int k) { return 1.5 * rho(i, j, k) * damping(i, j, k) * T(i, j, k) * gg.cell_volume(i, j, k); });
     return out;
   }
 

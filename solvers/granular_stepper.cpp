@@ -811,6 +811,11 @@ void GranularStepper::temperature(double dt) {
   const int nc = nc_;
   const double floor = opt_.rho_floor, Tf = opt_.T_floor;
   const bool implicit = opt_.dissipation == GranularDissipation::implicit_exponential;
+  // An extra decay rate of T [1/s] a coupled model supplies (a liquid damping the fluctuations),
+  // or none.
+  const bool damped = !temperature_sink_.empty();
+  const ConstView sink = damped ? cv(temperature_sink_) : ConstView{};
+  auto damp = [=](int i, int j, int k) { return damped ? sink(i, j, k) : 0.0; };
   Solvers& sv = *solvers_;
   for (int d = 0; d < g.dim; ++d) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
@@ -867,20 +872,20 @@ void GranularStepper::temperature(double dt) {
       // The mid-step temperature of the cell's own balance dT/dt = S / rho - eps T over dt / 2
       // (with eps frozen): exact for constant eps, and T itself in a steady state, so that
       // steady states do not depend on dt.
-      const double rate = eps_n + expansion;
+      const double rate = eps_n + expansion + damp(i, j, k);
       const double phi_half = rate * dt > 1e-300 ? -std::expm1(-0.5 * rate * dt) / rate : 0.5 * dt;
       // Heating only adds, so the exact cooling of the cell alone over dt / 2 bounds it from below:
       // where eps dt >> 1 the linear estimate falls to ~0 and eps(T_mid) with it (a step that
       // barely cooled); the bound keeps such steps cooling (too slowly still: docs/granular.md).
       const double t_mid = std::max({t * (1.0 - rate * phi_half) + phi_half * heat / rc,
                                      granular::homogeneous_cooling_temperature(m, rho(i, j, k), t, 0.5 * dt), Tf});
-      const double eps = granular::transport(m, rho(i, j, k), t_mid).eps + expansion;
+      const double eps = granular::transport(m, rho(i, j, k), t_mid).eps + expansion + damp(i, j, k);
       const double x = eps * dt, q = exp_factor(x);
       a(i, j, k) = rc * q / dt + win;
       f(i, j, k) = rc * t * (q - x) / dt + wq + heat;
     } else {
       a(i, j, k) = rc / dt + win;
-      f(i, j, k) = rc * t / dt - rc * (eps_n + expansion) * t + wq + heat;
+      f(i, j, k) = rc * t / dt - rc * (eps_n + expansion + damp(i, j, k)) * t + wq + heat;
     }
     out(i, j, k) = t;
   });

@@ -138,6 +138,10 @@ class GranularStepper {
   void predict_momentum(double dt);
   void finish(double dt);
   const std::vector<std::string>& predicted() const { return vstar_; }
+  // A cell field [1/s] of an extra decay rate of T, integrated with the dissipation (implicit,
+  // exponential): d(rho T)/dt gains -rho k T. The caller owns and fills it before each step
+  // (the mill: the liquid's damping of the beads' fluctuations). "": none.
+  void set_temperature_sink(const std::string& cell_field) { temperature_sink_ = cell_field; }
   void commit();
   // "" when the candidate is physical, else what is wrong and where (rho at or above rho_cp,
   // rho < 0, T < 0), in words.
@@ -188,6 +192,7 @@ class GranularStepper {
   double sqrt_volume_ = 1;
   double closing_ = 0;      // the largest fraction of its gap to rho_cp a cell closed this pass
   bool has_solid_ = false, spinning_ = false;
+  std::string temperature_sink_;
 };
 
 }  // namespace slurry

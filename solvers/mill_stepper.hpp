@@ -49,6 +49,11 @@ struct MillCouplingOptions {
   // checkerboard the approximate projection cannot see: a settling column's liquid reached 2-9 %
   // of the beads' speed and the liquid in a fixed bed flowed at 1.37 U (tests/test_mill.cpp).
   bool cells_from_faces = true;
+  // The liquid's damping of the beads' fluctuations, -3 beta Theta in the fluctuation energy of
+  // Gidaspow's kinetic theory of suspensions (ch. 9), i.e. a sink -2 beta T in d(rho T)/dt: not in
+  // the seed's equations (off by default). Without it dilute beads sheared at a disk's rim heat
+  // without bound (T ~ gamma^2 / rho^3): docs/mill.md.
+  bool fluctuation_damping = false;
 };
 
 class MillStepper {

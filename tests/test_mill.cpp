@@ -31,7 +31,8 @@ struct Box {
   std::unique_ptr<NsStepper> fluid;
   std::unique_ptr<GranularStepper> beads;
   std::unique_ptr<MillStepper> mill;
-  Box(std::array<int, 3> n, std::array<double, 3> hi, const BoundarySet& fbc, const BoundarySet& bbc, double g, bool implicit)
+  Box(std::array<int, 3> n, std::array<double, 3> hi, const BoundarySet& fbc, const BoundarySet& bbc, double g, bool implicit,
+      bool damping = false)
       : grid(Grid::make(Geometry::cartesian2, n, {0, 0, 0}, hi, 2)), store(grid), fluid_bc(fbc), bead_bc(bbc) {
     NsOptions f;
     f.prefix = "f_";
@@ -54,6 +55,7 @@ struct Box {
     beads = std::make_unique<GranularStepper>(store, bead_bc, b);
     MillCouplingOptions m;
     m.implicit = implicit;
+    m.fluctuation_damping = damping;
     mill = std::make_unique<MillStepper>(store, fluid_bc, *fluid, *beads, m);
   }
   void fill(double rho_b, double u, double v) {
@@ -389,4 +391,34 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
   CHECK(ma == mb);
   for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque"}) CHECK(full.results.at(k) == rest.results.at(k));
+}
+
+TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {
+  // Beads at rest in the resting liquid, at a fraction 0.4 (below rho_co: eps = a sqrt(T) with
+  // a = eps0 rho^2 G) and T0 = 1 m^2/s^2: with the liquid's damping 2 beta / rho_b (beta at zero
+  // slip, 1.25e6 kg/(m^3 s)) T follows dT/dt = -(a sqrt(T) + c) T, whose solution with s = sqrt(T)
+  // is s = c s0 e^{-ct/2} / (c + a s0 (1 - e^{-ct/2})): 0.9 % at 40 steps, first order (0.99).
+  // Without the damping T stays far above it.
+  const double rho_b = 2400.0, T0 = 1.0, t_end = 2e-3;
+  const granular::Material m = zirconia();
+  const double a = m.eps0 * rho_b * rho_b * granular::G(rho_b, m.rho_cp);
+  const double c = 2.0 * bead_drag::beta(bead_drag::Law::gidaspow, 0.4, 1700.0, 0.02, 0.8e-3, 0.0) / rho_b;
+  const double e = std::exp(-0.5 * c * t_end), s = c * std::sqrt(T0) * e / (c + a * std::sqrt(T0) * (1.0 - e));
+  const double exact = s * s;
+  auto run = [&](bool damping, int steps) {
+    Box box({4, 4, 1}, {0.01, 0.01, 0}, periodic(), periodic(), 0.0, true, damping);
+    box.fill(rho_b, 0.0, 0.0);
+    const View T = box.store["b_T"].view();
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) T(i, j) = T0;
+    for (int n = 0; n < steps; ++n) box.step(t_end / steps);
+    return box.store["b_T"].view()(1, 2);
+  };
+  const double coarse = run(true, 20), fine = run(true, 40), plain = run(false, 40);
+  const double order = std::log2(std::fabs(coarse - exact) / std::fabs(fine - exact));
+  MESSAGE("T after 2 ms: damped " << coarse << " (20 steps), " << fine << " (40), exact " << exact << ", order " << order
+                                  << "; undamped " << plain << " (a = " << a << " 1/s per sqrt(T), c = " << c << " 1/s)");
+  CHECK(fine == test::near(exact).epsilon(0.02));
+  CHECK(order > 0.8);
+  CHECK(plain > 2.0 * exact);
 }
