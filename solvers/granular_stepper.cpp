@@ -34,6 +34,25 @@ Extreme upper(Extreme a, Extreme b) { return b.v > a.v ? b : a; }
 // dissipation step; finite for any x (expm1(-x) -> -1).
 double exp_factor(double x) noexcept { return x > 1e-300 ? x / -std::expm1(-x) : 1.0; }
 
+// The mean over the open face neighbours (m > 0.5, inside the grid: the periodic seam is left
+// out) of a solid cell of value(ni, nj, nk, e, side), neighbour (ni, nj, nk) across the cell's face
+// side of direction e; `fallback` when it has none. A solid's ghost values (impose_solid,
+// solid_property_ghosts).
+template <class Value>
+double open_neighbour_mean(const Grid& g, ConstView m, int i, int j, int k, Value value, double fallback) noexcept {
+  double sum = 0.0;
+  int count = 0;
+  for (int e = 0; e < g.dim; ++e)
+    for (int side = 0; side < 2; ++side) {
+      const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0), nk = k + (e == 2 ? (side ? 1 : -1) : 0);
+      const int nn[3] = {ni, nj, nk};
+      if (nn[e] < 0 || nn[e] >= g.n[e] || !(m(ni, nj, nk) > 0.5)) continue;
+      sum += value(ni, nj, nk, e, side);
+      ++count;
+    }
+  return count > 0 ? sum / count : fallback;
+}
+
 }  // namespace
 
 struct GranularStepper::Solvers {
@@ -314,19 +333,11 @@ void GranularStepper::impose_solid(const std::vector<std::string>& vel) {
     parallel_for("granular_impose_solid", cell_box(g.n), [=](int i, int j, int k) {
       if (!(m(i, j, k) < 0.5)) return;
       const double om = swirl ? spin(i, j, k) : 0.0;
-      double sum = 0.0;
-      int count = 0;
-      for (int e = 0; e < g.dim; ++e)
-        for (int side = 0; side < 2; ++side) {
-          const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0),
-                    nk = k + (e == 2 ? (side ? 1 : -1) : 0);
-          const int nn[3] = {ni, nj, nk};
-          if (nn[e] < 0 || nn[e] >= g.n[e] || !(m(ni, nj, nk) > 0.5)) continue;  // (the periodic seam: left out)
-          const double rf = e == 0 ? g.face(0, side ? i + 1 : i) : g.centre(0, i);
-          sum += 2.0 * om * rf - v(ni, nj, nk);
-          ++count;
-        }
-      v(i, j, k) = count > 0 ? sum / count : om * g.centre(0, i);
+      auto reflection = [=](int ni, int nj, int nk, int e, int side) {
+        const double rf = e == 0 ? g.face(0, side ? i + 1 : i) : g.centre(0, i);
+        return 2.0 * om * rf - v(ni, nj, nk);
+      };
+      v(i, j, k) = open_neighbour_mean(g, m, i, j, k, reflection, om * g.centre(0, i));
     });
   }
 }
@@ -342,18 +353,7 @@ void GranularStepper::solid_property_ghosts() {
     const View q = vw(field(n));
     parallel_for("granular_solid_property", cell_box(g.n), [=](int i, int j, int k) {
       if (!(m(i, j, k) < 0.5)) return;
-      double sum = 0.0;
-      int count = 0;
-      for (int e = 0; e < g.dim; ++e)
-        for (int side = 0; side < 2; ++side) {
-          const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0),
-                    nk = k + (e == 2 ? (side ? 1 : -1) : 0);
-          const int nn[3] = {ni, nj, nk};
-          if (nn[e] < 0 || nn[e] >= g.n[e] || !(m(ni, nj, nk) > 0.5)) continue;
-          sum += q(ni, nj, nk);
-          ++count;
-        }
-      q(i, j, k) = count > 0 ? sum / count : 0.0;
+      q(i, j, k) = open_neighbour_mean(g, m, i, j, k, [=](int ni, int nj, int nk, int, int) { return q(ni, nj, nk); }, 0.0);
     });
   }
 }
