@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/chute_diagnostics.hpp"
+#include "apps/csv_row.hpp"
 #include "apps/common_keys.hpp"
 #include "core/atomic_file.hpp"
 #include "core/diagnostics.hpp"
@@ -373,16 +374,6 @@ class ChuteModel final : public Model {
   double mass_f() const {
     const double V = (grid_.hi[0] - grid_.lo[0]) * (grid_.hi[1] - grid_.lo[1]);
     return cs_->options().mixture.rho_f * (V - volume_integral(store_["s_phi"].view(), grid_));
-  }
-  // The leading numeric cells of one CSV row into v (at most n); the cell after them goes to `rest`
-  // (the profiles' "at" column). Returns how many were read.
-  static int csv_numbers(const std::string& line, double* v, int n, std::string* rest = nullptr) {
-    std::istringstream ls(line);
-    std::string cell;
-    int k = 0;
-    while (k < n && std::getline(ls, cell, ',')) v[k++] = std::strtod(cell.c_str(), nullptr);
-    if (rest && !std::getline(ls, *rest, ',')) rest->clear();
-    return k;
   }
 
   void after_commit(double) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/common_keys.hpp"
+#include "apps/csv_row.hpp"
 #include "core/atomic_file.hpp"
 #include "core/parallel.hpp"
 #include "kernels/granular_laws.hpp"
@@ -660,12 +661,8 @@ class MillModel final : public Model {
     std::string line;
     std::getline(in, line);
     while (std::getline(in, line)) {
-      std::istringstream ls(line);
-      std::string cell;
       double v[21];
-      int k = 0;
-      while (k < 21 && std::getline(ls, cell, ',')) v[k++] = std::strtod(cell.c_str(), nullptr);
-      if (k != 21 || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
+      if (csv_numbers(line, v, 21) != 21 || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
                          v[17], v[18], v[19], v[20]});
     }
