@@ -2,6 +2,8 @@
 // Running scenes from tests: a scene text plus overrides, run quietly to its end.
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <unistd.h>
 #include <map>
 #include <string>
@@ -11,6 +13,12 @@
 #include "apps/models.hpp"
 
 namespace slurry::test {
+
+// A whole file as text ("" if it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 // A fresh folder per test process: ctest runs test cases in parallel, and two cases of one file
 // (or the Release and Sanitize suites) must never share one.

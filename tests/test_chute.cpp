@@ -404,17 +404,13 @@ TEST_CASE("chute.restart_ends_bit_for_bit_with_its_time_series") {
   const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
   const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
   for (const auto& f : {"s_phi", "s_u", "s_v", "s_pi", "f_u", "f_v", "f_p"}) CHECK(a.fields.at(f).values == b.fields.at(f).values);
-  auto text_of = [](const std::filesystem::path& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  const std::string da = text_of(dir / "full" / "diagnostics.csv"), db = text_of(dir / "split" / "diagnostics.csv");
+  const std::string da = test::read_text(dir / "full" / "diagnostics.csv"), db = test::read_text(dir / "split" / "diagnostics.csv");
   CHECK(std::count(da.begin(), da.end(), '\n') > 40);
   CHECK(da == db);
-  CHECK(text_of(dir / "full" / "profiles.csv") == text_of(dir / "split" / "profiles.csv"));
-  const std::string ia = text_of(dir / "full" / "interface.csv");
+  CHECK(test::read_text(dir / "full" / "profiles.csv") == test::read_text(dir / "split" / "profiles.csv"));
+  const std::string ia = test::read_text(dir / "full" / "interface.csv");
   CHECK(std::count(ia.begin(), ia.end(), '\n') == 1 + 2 * 50);  // the two profile times, 50 columns
-  CHECK(ia == text_of(dir / "split" / "interface.csv"));
+  CHECK(ia == test::read_text(dir / "split" / "interface.csv"));
   for (const char* k : {"mass_s_change_relative", "energy_budget_rise_max", "energy_budget_rise_max_of_allowed", "worst_solve_iterations",
                         "shields", "wavelength_over_h", "max_abs_dp_over_p_ref"})
     CHECK(full.results.at(k) == rest.results.at(k));

@@ -383,11 +383,7 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
   const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
   for (const auto& [name, f] : a.fields) CHECK_MESSAGE(f.values == b.fields.at(name).values, name);
-  auto text_of = [](const std::filesystem::path& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  const std::string ma = text_of(dir / "full" / "mill.csv"), mb = text_of(dir / "split" / "mill.csv");
+  const std::string ma = test::read_text(dir / "full" / "mill.csv"), mb = test::read_text(dir / "split" / "mill.csv");
   CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
   CHECK(ma == mb);
   for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque"}) CHECK(full.results.at(k) == rest.results.at(k));
