@@ -361,7 +361,11 @@ class MillModel final : public Model {
   };
 
   double spin_at(double t) const { return ramp_ > 0 ? omega_ * std::min(1.0, t / ramp_) : omega_; }
+  // The rotor at Omega(t) in both phases: only when it changed (each step of the ramp, then never:
+  // a step calls it for its start and the commit for its end, the same time twice).
   void set_spin(double t) {
+    if (spin_set_ && spin_at(t) == spin_now_) return;
+    spin_set_ = true;
     spin_now_ = spin_at(t);
     std::vector<double> om(grid_.cells(), 0.0);
     for (std::size_t q = 0; q < om.size(); ++q) om[q] = solid_[q] ? spin_now_ : 0.0;
@@ -682,6 +686,7 @@ class MillModel final : public Model {
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   long long steps_ = 0, unconverged_ = 0;
+  bool spin_set_ = false;  // set_spin() has given both phases their solids
   Rates last_;
   std::vector<Row> series_;
 };
