@@ -14,20 +14,40 @@ using namespace slurry;
 
 namespace {
 
-// The ODE m_s u_s' = delta (u_f - u_s), m_f u_f' = delta (u_s - u_f) integrated by classical RK4
-// with many substeps: a reference that does not use the closed form under test.
-drag::Pair rk4(double us, double uf, double ms, double mf, double delta, double t, int substeps) {
-  const double h = t / substeps;
-  auto f = [&](double a, double b) { return drag::Pair{delta * (b - a) / ms, delta * (a - b) / mf}; };
-  for (int n = 0; n < substeps; ++n) {
+// The forced pair by RK4, with the dissipated energy integral delta w^2 by Simpson's rule on the
+// same substeps (a reference independent of the closed forms).
+struct Forced {
+  drag::Pair end;
+  double dissipated;
+};
+Forced rk4_forced(double us, double uf, double as, double af, double ms, double mf, double delta, double t, int substeps) {
+  // RK4 on 2 * substeps steps; Simpson's rule over each pair of them.
+  const double h = t / (2 * substeps);
+  auto f = [&](double a, double b) { return drag::Pair{as + delta * (b - a) / ms, af + delta * (a - b) / mf}; };
+  auto advance = [&]() {
     const drag::Pair k1 = f(us, uf);
     const drag::Pair k2 = f(us + 0.5 * h * k1.us, uf + 0.5 * h * k1.uf);
     const drag::Pair k3 = f(us + 0.5 * h * k2.us, uf + 0.5 * h * k2.uf);
     const drag::Pair k4 = f(us + h * k3.us, uf + h * k3.uf);
     us += h / 6 * (k1.us + 2 * k2.us + 2 * k3.us + k4.us);
     uf += h / 6 * (k1.uf + 2 * k2.uf + 2 * k3.uf + k4.uf);
+  };
+  double diss = 0.0;
+  for (int n = 0; n < substeps; ++n) {
+    const double w0 = us - uf;
+    advance();
+    const double wm = us - uf;
+    advance();
+    const double w1 = us - uf;
+    diss += delta * 2 * h / 6 * (w0 * w0 + 4 * wm * wm + w1 * w1);
   }
-  return {us, uf};
+  return {{us, uf}, diss};
+}
+
+// The ODE m_s u_s' = delta (u_f - u_s), m_f u_f' = delta (u_s - u_f): the forced pair without
+// forces (2 substeps RK4 steps): a reference that does not use the closed form under test.
+drag::Pair rk4(double us, double uf, double ms, double mf, double delta, double t, int substeps) {
+  return rk4_forced(us, uf, 0.0, 0.0, ms, mf, delta, t, substeps).end;
 }
 
 }  // namespace
@@ -95,39 +115,6 @@ TEST_CASE("drag.exchange_edge_cases") {
   CHECK(a.uf == test::near(-std::exp(-1.0)).epsilon(1e-15));
 }
 
-namespace {
-
-// The forced pair by RK4, with the dissipated energy integral delta w^2 by Simpson's rule on the
-// same substeps (a reference independent of the closed forms).
-struct Forced {
-  drag::Pair end;
-  double dissipated;
-};
-Forced rk4_forced(double us, double uf, double as, double af, double ms, double mf, double delta, double t, int substeps) {
-  // RK4 on 2 * substeps steps; Simpson's rule over each pair of them.
-  const double h = t / (2 * substeps);
-  auto f = [&](double a, double b) { return drag::Pair{as + delta * (b - a) / ms, af + delta * (a - b) / mf}; };
-  auto advance = [&]() {
-    const drag::Pair k1 = f(us, uf);
-    const drag::Pair k2 = f(us + 0.5 * h * k1.us, uf + 0.5 * h * k1.uf);
-    const drag::Pair k3 = f(us + 0.5 * h * k2.us, uf + 0.5 * h * k2.uf);
-    const drag::Pair k4 = f(us + h * k3.us, uf + h * k3.uf);
-    us += h / 6 * (k1.us + 2 * k2.us + 2 * k3.us + k4.us);
-    uf += h / 6 * (k1.uf + 2 * k2.uf + 2 * k3.uf + k4.uf);
-  };
-  double diss = 0.0;
-  for (int n = 0; n < substeps; ++n) {
-    const double w0 = us - uf;
-    advance();
-    const double wm = us - uf;
-    advance();
-    const double w1 = us - uf;
-    diss += delta * 2 * h / 6 * (w0 * w0 + 4 * wm * wm + w1 * w1);
-  }
-  return {{us, uf}, diss};
-}
-
-}  // namespace
 
 TEST_CASE("drag.forced_exchange_matches_the_ode_and_reaches_the_terminal_slip") {
   // Beads (m_s = 3600 kg/m^3) and suspension (1700) with gravity on the beads only and a pressure
