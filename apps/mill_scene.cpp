@@ -46,6 +46,13 @@ Schema mill_schema() {
   s.real("mill.air_viscosity", 1.8e-5, "Pa s", "dynamic viscosity of the air").positive();
   s.real("mill.suspension_level", 0.17, "m", "height of the suspension's surface at t = 0 (air above it)").non_negative();
   s.real("mill.gravity", 9.81, "m/s^2", "gravitational acceleration, along -z").non_negative();
+  // The flow through the mill.
+  s.real("mill.throughput", 0.0, "kg/h",
+         "suspension fed through the floor (uniform over its open annulus); it leaves through the screen. 0: a closed mill "
+         "(no inlet, no screen)").non_negative();
+  s.real_array("mill.screen_heights", "[0.145, 0.165]", "m",
+               "lower and upper edge z of the screen in the chamber's wall (with mill.throughput > 0): it passes the fluid and "
+               "holds the beads").length(2, 2);
   // The coupling.
   s.choice("mill.drag_law", "gidaspow", {"gidaspow", "wen_yu", "ergun"},
            "drag between beads and fluid: Gidaspow (Ergun above a bead fraction of 0.2, Wen-Yu below), or one branch alone");
@@ -72,7 +79,27 @@ class MillModel final : public Model {
   // Heap per interior cell: the fluid's (~60 fields with its multigrids), the beads' (~45), the coupling's (~12).
   static constexpr double bytes_per_cell = 2200;
 
-  explicit MillModel(Scene& scene) : grid_(read_grid(scene, 2, bytes_per_cell)), store_(grid_) {
+  // With throughput the chamber's wall is a ring of solid cells at rest outside grid.hi[0], one
+  // column (two where grid.n[0] is even, so that the multigrid still halves it), open at the
+  // screen's rows: the fluid leaves through the grid's outer face there (a pressure outlet), and
+  // the beads find a wall.
+  static int wall_columns(Scene& scene) {
+    if (!(scene.get_real("mill.throughput") > 0.0)) return 0;
+    const auto n = scene.get_int_array("grid.n");
+    return n.empty() ? 0 : n[0] % 2 == 0 ? 2 : 1;
+  }
+  static Grid mill_grid(Scene& scene) {
+    Grid g = read_grid(scene, 2, bytes_per_cell);
+    const int k = wall_columns(scene);
+    if (k == 0 || scene.has_errors()) return g;
+    std::array<int, 3> n = g.n;
+    std::array<double, 3> hi = g.hi;
+    n[0] += k;
+    hi[0] += k * g.h[0];
+    return Grid::make(g.geometry, n, g.lo, hi, g.ghost);
+  }
+
+  explicit MillModel(Scene& scene) : grid_(mill_grid(scene)), store_(grid_) {
     if (scene.has_errors()) scene.throw_if_errors();
     if (!grid_.axisymmetric()) scene.error("grid.geometry", "the mill is axisymmetric (r, z): grid.geometry = \"axisymmetric\"");
     if (grid_.lo[0] != 0.0 || grid_.lo[1] != 0.0)
@@ -81,9 +108,11 @@ class MillModel final : public Model {
       for (const char* k : {".type", ".velocity", ".omega", ".value"})
         if (scene.has(std::string("boundary.") + face_name(f) + k) && scene.where(std::string("boundary.") + face_name(f) + k) != "default")
           scene.error(std::string("boundary.") + face_name(f) + k,
-                      "the mill sets its own boundaries (axis, the chamber's wall and floor, a closed lid): docs/mill.md");
+                      "the mill sets its own boundaries (axis, the chamber's wall and floor, a closed lid, the feed and the screen): docs/mill.md");
     scene.throw_if_errors();
-    R_ = grid_.hi[0];
+    wall_cols_ = wall_columns(scene);
+    n_chamber_ = grid_.n[0] - wall_cols_;
+    R_ = grid_.face(0, n_chamber_);
     H_ = grid_.hi[1];
     g_ = scene.get_real("mill.gravity");
     // Boundaries: the axis (inside the shaft), the chamber's wall and floor at rest, a lid.
@@ -92,6 +121,17 @@ class MillModel final : public Model {
       bc->face[x_hi].type = BcType::no_slip;
       bc->face[y_lo].type = BcType::no_slip;
       bc->face[y_hi].type = BcType::free_slip;
+    }
+    const double throughput = scene.get_real("mill.throughput") / 3600.0;  // kg/s
+    const auto screen = scene.get_real_array("mill.screen_heights");
+    if (wall_cols_ > 0) {
+      screen_lo_ = screen[0];
+      screen_hi_ = screen[1];
+      if (!(screen_lo_ > 0.0 && screen_hi_ > screen_lo_ && screen_hi_ < H_))
+        scene.error("mill.screen_heights", "needs 0 < lower < upper < the chamber's height (grid.hi[1])");
+      fbc_.face[x_hi].type = BcType::outflow;  // at the screen; the ring's solid cells close the rest
+      fbc_.face[y_lo].type = BcType::inflow;
+      fbc_.face[y_lo].value = 1.0;  // what enters is suspension
     }
     // The rotor.
     r_shaft_ = scene.get_real("mill.shaft_radius");
@@ -109,6 +149,7 @@ class MillModel final : public Model {
     omega_ = scene.get_real("mill.rpm") * 2.0 * pi / 60.0;
     ramp_ = scene.get_real("mill.ramp_time");
     solid_.assign(grid_.cells(), 0);
+    rotor_.assign(grid_.cells(), 0);
     int open = 0, disk_cells = 0;
     for (int j = 0; j < grid_.n[1]; ++j)
       for (int i = 0; i < grid_.n[0]; ++i) {
@@ -119,9 +160,25 @@ class MillModel final : public Model {
             if (!s) ++disk_cells;
             s = true;
           }
-        solid_[grid_.cell_index(i, j, 0)] = s;
+        const std::size_t q = grid_.cell_index(i, j, 0);
+        rotor_[q] = s;
+        if (i >= n_chamber_) {
+          const bool in_screen = z > screen_lo_ && z < screen_hi_;
+          s = !in_screen;
+          screen_cells_ += in_screen;
+        }
+        solid_[q] = s;
         open += !s;
       }
+    if (wall_cols_ > 0 && screen_cells_ == 0) scene.error("mill.screen_heights", "the screen holds no cell centre (narrower than a cell?)");
+    if (wall_cols_ > 0) {
+      // The feed's velocity over the floor's open annulus (NsStepper gives none to the shaft's cells).
+      double A = 0.0;
+      for (int i = 0; i < grid_.n[0]; ++i)
+        if (!solid_[grid_.cell_index(i, 0, 0)]) A += grid_.face_area(1, i, 0, 0);
+      inflow_volume_rate_ = throughput / scene.get_real("mill.suspension_density");
+      fbc_.face[y_lo].velocity[1] = A > 0 ? inflow_volume_rate_ / A : 0.0;
+    }
     if (grid_.centre(0, 0) >= r_shaft_) scene.error("mill.shaft_radius", "thinner than the first cell: the shaft holds no cell centre");
     if (!disks_.empty() && disk_cells < int(disks_.size())) scene.error("mill.disk_thickness", "a disk holds no cell centre (thinner than a cell?)");
     if (open == 0) scene.error("mill.shaft_radius", "the rotor fills the chamber");
@@ -229,7 +286,8 @@ class MillModel final : public Model {
   }
   std::map<std::string, double> checkpoint_reals() const override {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
-            {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}};
+            {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
+            {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -241,6 +299,11 @@ class MillModel final : public Model {
     get("dissipated_f", diss_f_);
     get("dissipated_g", diss_g_);
     get("dissipated_d", diss_d_);
+    get("energy_out", energy_out_);
+    get("mass_in", mass_in_);
+    get("mass_out", mass_out_);
+    get("suspension_in", suspension_in_);
+    get("suspension_out", suspension_out_);
     double u = 0;
     get("unconverged", u);
     unconverged_ = (long long)u;
@@ -291,6 +354,20 @@ class MillModel final : public Model {
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
     diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
     diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
+    energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
+    if (const VofAdvection* vof = fluid_->vof()) {
+      // What the step's VOF moved through the open faces, as suspension and air.
+      const auto& liquid = vof->boundary_liquid();
+      const auto& volume = vof->boundary_volume();
+      const double rs = fluid_->options().rho, ra = fluid_->options().rho_air;
+      for (int f : {x_hi, y_lo, y_hi}) {
+        const double m = rs * liquid[std::size_t(f)] + ra * (volume[std::size_t(f)] - liquid[std::size_t(f)]);
+        if (f == y_lo) mass_in_ -= m;
+        else mass_out_ += m;
+        if (f != y_lo) suspension_out_ += liquid[std::size_t(f)];
+        else suspension_in_ -= liquid[std::size_t(f)];
+      }
+    }
     last_ = now;
     series_.push_back(row(t_now_));
   }
@@ -323,9 +400,10 @@ class MillModel final : public Model {
     const double span = last.t - mid.t;
     if (span > 0) {
       const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);
-      const double dE = last.energy - mid.energy;
+      const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out;
       r.push_back({"power_mean_second_half", W / span, "W"});
-      r.push_back({"energy_balance_second_half", W != 0 ? (W - D - dE) / W : 0.0, "1"});
+      r.push_back({"energy_balance_second_half", W != 0 ? (W - D - dE - F) / W : 0.0, "1"});
+      r.push_back({"energy_outflow_second_half", W != 0 ? F / W : 0.0, "1"});
       r.push_back({"dissipation_share_fluid", D > 0 ? (last.diss_f - mid.diss_f) / D : 0.0, "1"});
       r.push_back({"dissipation_share_granular", D > 0 ? (last.diss_g - mid.diss_g) / D : 0.0, "1"});
       r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
@@ -333,7 +411,24 @@ class MillModel final : public Model {
     r.push_back({"work", last.work, "J"});
     r.push_back({"energy_change", last.energy - energy0_, "J"});
     r.push_back({"dissipated", last.diss_f + last.diss_g + last.diss_d, "J"});
-    r.push_back({"energy_balance", last.work != 0 ? (last.work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_)) / last.work : 0.0, "1"});
+    r.push_back({"energy_balance", last.work != 0 ? (last.work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_) - last.energy_out) / last.work : 0.0, "1"});
+    r.push_back({"throughput", inflow_volume_rate_ * fluid_->options().rho * 3600.0, "kg/h"});
+    r.push_back({"mass_in", last.mass_in, "kg"});
+    r.push_back({"mass_out", last.mass_out, "kg"});
+    {
+      // The suspension's volume inside changes by what the VOF moved in and out (round-off and the projection's tolerance).
+      const double change = last.suspension - series_.front().suspension, booked = suspension_in_ - suspension_out_;
+      r.push_back({"suspension_volume_in", suspension_in_, "m^3"});
+      r.push_back({"suspension_volume_out", suspension_out_, "m^3"});
+      r.push_back({"suspension_volume_unbooked_relative", (change - booked) / series_.front().suspension, "1"});
+    }
+    if (wall_cols_ > 0 && last.power > 0) {
+      const double steady = span > 0 ? (last.work - mid.work) / span : last.power;
+      // kWh per tonne of suspension fed: W / (kg/s) = J/kg; 1 kWh/t = 3.6 J/kg.
+      r.push_back({"specific_energy", steady / (inflow_volume_rate_ * fluid_->options().rho) / 3.6, "kWh/t"});
+    }
+    r.push_back({"screen_rho_max_over_rho_cp", last.screen_rho_max / beads_->options().material.rho_cp, "1"});
+    r.push_back({"screen_rho_mean_over_rho_cp", last.screen_rho_mean / beads_->options().material.rho_cp, "1"});
     r.push_back({"bead_mass", last.bead_mass, "kg"});
     r.push_back({"open_volume", open_volume(), "m^3"});
     r.push_back({"bead_mass_change_relative", (last.bead_mass - series_.front().bead_mass) / series_.front().bead_mass, "1"});
@@ -354,11 +449,31 @@ class MillModel final : public Model {
  private:
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0, damp = 0;
+    double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
+  static constexpr int columns = 27;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
-        diss_d, bead_mass, suspension, air, rho_max;
+        diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
   };
+
+  // How the fluid's velocity meets each face of the box, for the derived stresses and the
+  // dissipation: a wall value (no-slip walls 0, the feed's normal velocity), or no gradient (the
+  // axis, a free-slip lid's tangential components, an outflow face).
+  struct Boundaries {
+    BcType type[4];
+    double feed;  // the inflow's normal velocity [m/s]
+    bool takes_wall(int face, int c) const {
+      const BcType t = type[face];
+      if (t == BcType::axis || t == BcType::outflow) return false;
+      if (t == BcType::free_slip) return c == face / 2;
+      return true;
+    }
+    double wall_velocity(int face, int c) const { return type[face] == BcType::inflow && c == face / 2 ? feed : 0.0; }
+  };
+  Boundaries boundaries() const {
+    return {{fbc_.face[0].type, fbc_.face[1].type, fbc_.face[2].type, fbc_.face[3].type}, fbc_.face[y_lo].velocity[1]};
+  }
 
   double spin_at(double t) const { return ramp_ > 0 ? omega_ * std::min(1.0, t / ramp_) : omega_; }
   // The rotor at Omega(t) in both phases: only when it changed (each step of the ramp, then never:
@@ -368,7 +483,7 @@ class MillModel final : public Model {
     spin_set_ = true;
     spin_now_ = spin_at(t);
     std::vector<double> om(grid_.cells(), 0.0);
-    for (std::size_t q = 0; q < om.size(); ++q) om[q] = solid_[q] ? spin_now_ : 0.0;
+    for (std::size_t q = 0; q < om.size(); ++q) om[q] = rotor_[q] ? spin_now_ : 0.0;
     fluid_->set_solid(solid_, om);
     beads_->set_solid(solid_, om);
   }
@@ -445,6 +560,8 @@ class MillModel final : public Model {
     const ConstView bu[3] = {store_["b_u"].view(), store_["b_v"].view(), store_["b_w"].view()};
     const double rho_bead = rho_bead_, floor = beads_->options().rho_floor;
     const double spin = spin_now_;
+    const unsigned char* rotor = rotor_.data();
+    const Boundaries bk = boundaries();
     parallel_for("mill_derived", cell_box(g.n), [=](int i, int j, int k) {
       if (open(i, j, k) < 0.5) {
         phi(i, j, k) = vf(i, j, k) = gp(i, j, k) = tf(i, j, k) = tb(i, j, k) = 0.0;
@@ -464,13 +581,17 @@ class MillModel final : public Model {
               const double sgn = side ? 1.0 : -1.0;
               if (!outside && open(ni, nj, k) > 0.5) {
                 sum += sgn * (u[c](ni, nj, k) - u[c](i, j, k)) / g.h[d];
-              } else if (outside && d == 1 && side == 1 && c != 1) {
-                // the lid: free slip, no tangential gradient
-              } else {
-                const double rf = d == 0 ? g.face(0, side ? i + 1 : i) : r;
-                const double wall = (!outside && c == 2) ? spin * rf : 0.0;
-                sum += sgn * (wall - u[c](i, j, k)) / (0.5 * g.h[d]);
+                continue;
               }
+              const double rf = d == 0 ? g.face(0, side ? i + 1 : i) : r;
+              double wall = 0.0;
+              if (outside) {
+                if (!bk.takes_wall(2 * d + side, c)) continue;  // no gradient across a free-slip lid's tangents or an open face
+                wall = bk.wall_velocity(2 * d + side, c);
+              } else if (c == 2 && rotor[g.cell_index(ni, nj, 0)]) {
+                wall = spin * rf;
+              }
+              sum += sgn * (wall - u[c](i, j, k)) / (0.5 * g.h[d]);
             }
             gr[c][d] = 0.5 * sum;
           }
@@ -510,6 +631,7 @@ class MillModel final : public Model {
     };
     const double floor = beads_->options().rho_floor;
     auto solid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)]; };
+    auto rotor = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && rotor_[g.cell_index(i, j, 0)]; };
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         if (solid(i, j)) continue;
@@ -517,7 +639,7 @@ class MillModel final : public Model {
         for (int d = 0; d < 2; ++d)
           for (int side = 0; side < 2; ++side) {
             const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
-            if (!solid(ni, nj)) continue;
+            if (!rotor(ni, nj)) continue;
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
             const double kf = mu_face(i, j, ni, nj) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
@@ -532,6 +654,7 @@ class MillModel final : public Model {
     const ConstView open = store_["f_fluid"].view(), mu = store_["f_mu"].view();
     const ConstView fu[3] = {store_["f_u"].view(), store_["f_v"].view(), store_["f_w"].view()};
     const double spin = spin_now_;
+    const Boundaries bk = boundaries();
     double visc = 0.0;
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
@@ -552,16 +675,22 @@ class MillModel final : public Model {
                 }
               continue;
             }
-            if (outside && d == 0 && side == 0) continue;  // the axis (inside the shaft anyway)
             const double rf = d == 0 ? g.face(0, fi) : r;
             for (int c = 0; c < 3; ++c) {
-              if (outside && d == 1 && side == 1 && c != 1) continue;  // the free-slip lid
-              const double wall = (!outside && c == 2) ? spin * rf : 0.0, du = wall - fu[c](i, j, 0);
+              double wall = 0.0;
+              if (outside) {
+                if (!bk.takes_wall(2 * d + side, c)) continue;  // the axis, a free-slip lid's tangents, an open face
+                wall = bk.wall_velocity(2 * d + side, c);
+              } else if (c == 2 && rotor(ni, nj)) {
+                wall = spin * rf;
+              }
+              const double du = wall - fu[c](i, j, 0);
               visc += muf * A / (0.5 * g.h[d]) * du * du;
             }
           }
       }
     out.visc_f = visc;
+    out.outflux = outflux();
     // The beads' granular dissipation 3/2 rho eps T (their fluctuation energy is 3/2 rho T).
     const Grid gg = g;
     // With mill.fluctuation_damping the liquid takes 3/2 rho (2 beta / rho) T = 3 beta T more (the
@@ -575,6 +704,49 @@ class MillModel final : public Model {
     out.damp = parallel_reduce("mill_fluctuation_damping", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
                                [=](int i, int j, int k) { return 1.5 * rho(i, j, k) * damping(i, j, k) * T(i, j, k) * gg.cell_volume(i, j, k); });
     return out;
+  }
+
+  // The fluid's energy flux out through its open faces (the feed and the screen), from the
+  // state's final face velocities: the transported kinetic and potential energy and the pressure's
+  // work, with the adjacent cell's values (p = 0 on an outflow face, where the projection holds it).
+  double outflux() const {
+    const Grid& g = grid_;
+    const ConstView rf = store_["f_rho"].view(), p = store_["f_p"].view();
+    const ConstView fu[3] = {store_["f_u"].view(), store_["f_v"].view(), store_["f_w"].view()};
+    double F = 0.0;
+    for (int f : {x_hi, y_lo, y_hi}) {
+      const BcType t = fbc_.face[std::size_t(f)].type;
+      if (t != BcType::inflow && t != BcType::outflow) continue;
+      const int d = face_dir(f), side = face_is_high(f) ? 1 : 0;
+      const ConstView U = store_[d == 0 ? "f_U_adv_x" : "f_U_adv_y"].view();
+      const int m = g.n[1 - d];
+      for (int c = 0; c < m; ++c) {
+        const int i = d == 0 ? (side ? g.n[0] - 1 : 0) : c, j = d == 1 ? (side ? g.n[1] - 1 : 0) : c;
+        if (solid_[g.cell_index(i, j, 0)]) continue;
+        const int fi = d == 0 && side ? i + 1 : i, fj = d == 1 && side ? j + 1 : j;
+        const double Un = (side ? 1.0 : -1.0) * U(fi, fj, 0), A = g.face_area(d, fi, fj, 0);
+        const double z = d == 1 ? g.face(1, fj) : g.centre(1, j);
+        const double u2 = fu[0](i, j, 0) * fu[0](i, j, 0) + fu[1](i, j, 0) * fu[1](i, j, 0) + fu[2](i, j, 0) * fu[2](i, j, 0);
+        const double pf = t == BcType::outflow ? 0.0 : p(i, j, 0);
+        F += (0.5 * rf(i, j, 0) * u2 + rf(i, j, 0) * g_ * z + pf) * Un * A;
+      }
+    }
+    return F;
+  }
+  // The beads' density in the screen's cells [kg/m^3]: the largest and the volume mean (0 without a screen).
+  std::pair<double, double> screen_density() const {
+    if (wall_cols_ == 0) return {0.0, 0.0};
+    const ConstView rb = store_["b_rho"].view();
+    double mx = 0.0, M = 0.0, V = 0.0;
+    for (int j = 0; j < grid_.n[1]; ++j)
+      for (int i = n_chamber_; i < grid_.n[0]; ++i) {
+        if (solid_[grid_.cell_index(i, j, 0)]) continue;
+        const double v = grid_.cell_volume(i, j, 0);
+        mx = std::max(mx, rb(i, j, 0));
+        M += rb(i, j, 0) * v;
+        V += v;
+      }
+    return {mx, V > 0 ? M / V : 0.0};
   }
 
   struct Energy {
@@ -636,14 +808,16 @@ class MillModel final : public Model {
   Row row(double t) const {
     const Energy e = energy_parts();
     const Rates& q = last_;
+    const auto sc = screen_density();
     return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, q.gran,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
-            e.suspension, e.air, e.rho_max};
+            e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
-           "suspension_volume,air_volume,bead_rho_max\n";
+           "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
+           "screen_rho_mean\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -651,9 +825,10 @@ class MillModel final : public Model {
     o.precision(10);
     o << header();
     for (const Row& r : series_) {
-      const double v[21] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
-                            r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max};
-      for (int q = 0; q < 21; ++q) o << (q ? "," : "") << v[q];
+      const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
+                                 r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
+                                 r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean};
+      for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
     write_text_atomic(dir_ + "/mill.csv", o.str());
@@ -665,10 +840,10 @@ class MillModel final : public Model {
     std::string line;
     std::getline(in, line);
     while (std::getline(in, line)) {
-      double v[21];
-      if (csv_numbers(line, v, 21) != 21 || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
+      double v[columns];
+      if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
@@ -679,13 +854,17 @@ class MillModel final : public Model {
   std::unique_ptr<NsStepper> fluid_;
   std::unique_ptr<GranularStepper> beads_;
   std::unique_ptr<MillStepper> mill_;
-  std::vector<unsigned char> solid_;
+  std::vector<unsigned char> solid_;  // every solid cell: the rotor's and the wall ring's
+  std::vector<unsigned char> rotor_;  // the shaft's and disks' cells (they turn)
   std::vector<double> disks_;
   std::string dir_;
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
+  double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   long long steps_ = 0, unconverged_ = 0;
+  int wall_cols_ = 0, n_chamber_ = 0, screen_cells_ = 0;
+  double screen_lo_ = 0, screen_hi_ = 0, inflow_volume_rate_ = 0;
   bool spin_set_ = false;  // set_spin() has given both phases their solids
   Rates last_;
   std::vector<Row> series_;

@@ -147,6 +147,17 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     state_.push_back(face_field("U_adv_", d));
     next_.push_back(face_field("U_adv_next_", d));
   }
+  checkpointed_ = state_;
+  for (int d = 0; d < g.dim; ++d) {
+    const BcType t = bc_.face[std::size_t(2 * d + 1)].type;
+    if (t != BcType::inflow && t != BcType::outflow) continue;
+    for (const char* b : {"gp_", "U_adv_"}) {
+      const std::string& f = face_field(b, d);
+      last_faces_.push_back({f, f + "_last", d});
+      s_.add(f + "_last", s_[f].unit());
+      checkpointed_.push_back(f + "_last");
+    }
+  }
   set_projection_faces();
   set_inflow_faces();
   if (theta_ > 0) {
@@ -200,14 +211,17 @@ void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, const s
     vof_->set_solid(m);  // (rho and mu with the mask: project_initial() or restored() computes them next)
   }
   set_projection_faces();
+  set_inflow_faces();
   last_setup_dt_ = -1.0;
   impose_solid(vel_);
 }
 
 // U_in_: the prescribed normal velocity on every inflow face (its profile at the face centre), 0
-// on all other faces.
+// on all other faces and on an inflow face whose cell is solid (nothing flows into a solid).
 void NsStepper::set_inflow_faces() {
   const Grid g = s_.grid();
+  const ConstView m = fluid();
+  const bool masks = has_solid_;
   for (int d = 0; d < g.dim; ++d) {
     const View U = s_[face_field("U_in_", d)].view();
     for (double& v : s_[face_field("U_in_", d)].storage()) v = 0.0;
@@ -223,7 +237,8 @@ void NsStepper::set_inflow_faces() {
       parallel_for("ns_inflow_faces", faces, [=](int i, int j, int k) {
         double x = g.centre(0, i), y = g.centre(1, j), z = g.dim == 3 ? g.centre(2, k) : 0.0;
         (d == 0 ? x : d == 1 ? y : z) = g.face(d, d == 0 ? i : d == 1 ? j : k);
-        U(i, j, k) = v * inflow_shape(g, f, shape, x, y, z);
+        const int ci = d == 0 && side ? i - 1 : i, cj = d == 1 && side ? j - 1 : j, ck = d == 2 && side ? k - 1 : k;
+        U(i, j, k) = masks && m(ci, cj, ck) < 0.5 ? 0.0 : v * inflow_shape(g, f, shape, x, y, z);
       });
     }
   }
@@ -483,7 +498,23 @@ SolveStats NsStepper::project_initial() {
   explicit_part(vel_, e1_, "U_adv_");
   approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0);  // steady inflow: no tendency
   copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
+  save_last_faces();
   return st;
+}
+
+// Face n of the open upper faces into the last layer of their cell fields (for a checkpoint).
+void NsStepper::save_last_faces() {
+  const Grid g = s_.grid();
+  for (const LastFace& l : last_faces_) {
+    const ConstView F = s_[l.face].cview();
+    const View C = s_[l.cells].view();
+    const int d = l.d, n = g.n[d];
+    Box last = cell_box(g.n);
+    last.lo[d] = n - 1;
+    parallel_for("ns_save_last_face", last, [=](int i, int j, int k) {
+      C(i, j, k) = F(i + (d == 0), j + (d == 1), k + (d == 2));
+    });
+  }
 }
 
 StableDt NsStepper::stable_dt(double cfl) const {
@@ -834,10 +865,21 @@ void NsStepper::restored(long steps) {
       U(i, j, k) = U(src[0], src[1], src[2]);
     });
   }
+  for (const LastFace& l : last_faces_) {
+    const View F = s_[l.face].view();
+    const ConstView C = s_[l.cells].cview();
+    const int d = l.d, n = g.n[d];
+    Box last = cell_box(g.n);
+    last.lo[d] = n - 1;
+    parallel_for("ns_restore_last_face", last, [=](int i, int j, int k) {
+      F(i + (d == 0), j + (d == 1), k + (d == 2)) = C(i, j, k);
+    });
+  }
 }
 
 void NsStepper::commit() {
   for (std::size_t c = 0; c < state_.size(); ++c) s_.swap(state_[c], next_[c]);
+  save_last_faces();
 }
 
 }  // namespace slurry

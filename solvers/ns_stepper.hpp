@@ -44,8 +44,9 @@
 //
 // Walls: no-slip (moving tangentially: the cavity lid), free-slip, axis; periodic; solid cells
 // (a fluid mask) at rest in the r-z plane, optionally spinning (u_theta = omega r: the mill's
-// disks). The swirl needs no pressure (axisymmetric: no theta gradient). Inflow/outflow are for
-// later scenes and are refused here.
+// disks). The swirl needs no pressure (axisymmetric: no theta gradient). Inflow faces carry their
+// velocity (none into a solid cell beside them); outflow faces are pressure outlets
+// (docs/boundaries.md).
 
 #include <array>
 #include <functional>
@@ -159,8 +160,10 @@ class NsStepper {
   // The time level: every field a checkpoint must hold to restart bit for bit (velocity, alpha,
   // the pressure gradient over rho gp_x/y/z lagged into the next step, the pressure p [Pa], the
   // projections' potentials (their initial guesses), the divergence-free face velocities
-  // U_adv_x/y/z of the velocity), and each one's candidate, in the same order.
-  const std::vector<std::string>& state() const { return state_; }
+  // U_adv_x/y/z of the velocity), and each one's candidate, in the same order; after them, on an
+  // open upper face (inflow or outflow), the <gp_ or U_adv_ face field>_last cell fields that hold
+  // its last face (a checkpoint holds cells, and face n of a face field has none): no candidates.
+  const std::vector<std::string>& state() const { return checkpointed_; }
   const std::vector<std::string>& candidates() const { return next_; }
   // The physical part of the state (velocity components, alpha) with their candidates: what a
   // driver checks for blow-up before commit().
@@ -201,6 +204,8 @@ class NsStepper {
   const char* viscous_mode(double dt) const;
   // The velocity component names (prefix + u, v, w) and the work buffers of the two stages.
   const std::vector<std::string>& velocity() const { return vel_; }
+  // Two fluids: the transport of alpha (its boundary fluxes of the last step), else nullptr.
+  const VofAdvection* vof() const { return vof_.get(); }
 
  private:
   struct Implicit;
@@ -216,6 +221,7 @@ class NsStepper {
                                     double base_scale, const char* gradient, const std::string& potential,
                                     double source_scale, double boundary_scale);
   void set_inflow_faces();
+  void save_last_faces();
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);
   void bcg_advection(double dt);
@@ -240,6 +246,12 @@ class NsStepper {
   bool variable_ = false, has_solid_ = false;
   bool spinning_ = false;
   std::vector<std::string> vel_, state_, star_, next_, e1_, e2_, lold_;
+  std::vector<std::string> checkpointed_;  // state_ and the last faces' cell fields
+  struct LastFace {
+    std::string face, cells;  // a face field and the cell field whose last layer holds its face n
+    int d;
+  };
+  std::vector<LastFace> last_faces_;
   std::vector<std::string> adv_;  // the advected u__A of consistent transport
   // The velocity a step's stages start from: u^n, or (consistent transport) u__A.
   const std::vector<std::string>& base() const { return carried_ ? adv_ : vel_; }

@@ -12,6 +12,8 @@ namespace slurry {
 VofAdvection::VofAdvection(FieldStore& store, const std::string& alpha, const BoundarySet& bc, VofOptions options)
     : s_(store), alpha_(alpha), work_(alpha + "__sweep"), bc_(bc), opt_(options) {
   if (!s_.has(work_)) s_.add(work_, "1");
+  const Grid& g = s_.grid();
+  for (int f = 0; f < 2 * g.dim; ++f) face_q_[std::size_t(f)].assign(g.cells() / std::size_t(g.n[std::size_t(f / 2)]), 0.0);
 }
 
 namespace {
@@ -70,11 +72,21 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
   const double beta = opt_.beta;
   const ConstView fl = fluid_;
   const bool masks = fl.p != nullptr;
+  // The boundary faces' Q, by the index of the cell beside them across the face (direction d dropped).
+  double* const q_first = bc_.periodic(d) ? nullptr : face_q_[std::size_t(2 * d)].data();
+  double* const q_last = bc_.periodic(d) ? nullptr : face_q_[std::size_t(2 * d + 1)].data();
+  const int nd = g.n[std::size_t(d)];
   parallel_for("vof_sweep", cell_box(g.n), [=](int i, int j, int k) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
+    const int id = d == 0 ? i : d == 1 ? j : k;
+    const std::size_t across = d == 0 ? std::size_t(j) + std::size_t(k) * std::size_t(g.n[1])
+                             : d == 1 ? std::size_t(i) + std::size_t(k) * std::size_t(g.n[0])
+                                      : std::size_t(i) + std::size_t(j) * std::size_t(g.n[0]);
     if (masks && fl(i, j, k) < 0.5) {  // a solid cell: no liquid, nothing through its faces
       o(i, j, k) = a(i, j, k);
       for (int c = 0; c < nq; ++c) qo[c](i, j, k) = q[c](i, j, k);
+      if (q_first && id == 0) q_first[across] = 0.0;
+      if (q_last && id == nd - 1) q_last[across] = 0.0;
       return;
     }
     // alpha at (x, y, z) as the reconstructions read it beside a solid: a solid cell reads as the
@@ -103,6 +115,8 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
       return (from_m ? 1.0 : -1.0) * Vd * F;
     };
     const double q_lo = face_volume(i, j, k), q_hi = face_volume(i + di, j + dj, k + dk);
+    if (q_first && id == 0) q_first[across] = q_lo;
+    if (q_last && id == nd - 1) q_last[across] = q_hi;
     const double A_lo = g.face_area(d, i, j, k), A_hi = g.face_area(d, i + di, j + dj, k + dk);
     const double U_lo = u(i, j, k), U_hi = u(i + di, j + dj, k + dk);
     const double dil = A_hi * U_hi - A_lo * U_lo;
@@ -162,6 +176,29 @@ void VofAdvection::advance(const std::string& in, const std::string& out, ConstV
     sweep(order[0], src, dst, u[order[0]], a0, dt, carried);
     sweep(order[1], dst, work, u[order[1]], a0, dt, carried);
     sweep(order[2], work, dst, u[order[2]], a0, dt, carried);
+  }
+  // What crossed the boundary: Q as the sweeps moved it, and dt A U.
+  for (int f = 0; f < 6; ++f) out_liquid_[std::size_t(f)] = out_volume_[std::size_t(f)] = 0.0;
+  for (int d = 0; d < g.dim; ++d) {
+    if (bc_.periodic(d)) continue;
+    const int a1 = d == 0 ? 1 : 0, a2 = d == 2 ? 1 : 2;  // the two directions across the face
+    for (int side = 0; side < 2; ++side) {
+      const int f = 2 * d + side;
+      const double sign = side ? 1.0 : -1.0;  // out of the box
+      double liquid = 0.0, volume = 0.0;
+      std::size_t t = 0;
+      for (int c2 = 0; c2 < g.n[std::size_t(a2)]; ++c2)
+        for (int c1 = 0; c1 < g.n[std::size_t(a1)]; ++c1, ++t) {
+          int idx[3] = {0, 0, 0};
+          idx[a1] = c1;
+          idx[a2] = c2;
+          idx[d] = side ? g.n[std::size_t(d)] : 0;
+          liquid += sign * face_q_[std::size_t(f)][t];
+          volume += sign * dt * g.face_area(d, idx[0], idx[1], idx[2]) * u[d](idx[0], idx[1], idx[2]);
+        }
+      out_liquid_[std::size_t(f)] = liquid;
+      out_volume_[std::size_t(f)] = volume;
+    }
   }
 }
 

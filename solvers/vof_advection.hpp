@@ -19,6 +19,7 @@
 // algebraic, one kernel per sweep, and its shape errors on the Zalesak disk are reported by the
 // tests.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,12 @@ class VofAdvection {
   // and the reconstructions beside them read the fluid cell's own alpha in their place, the
   // zero-gradient wall a domain boundary's ghosts give. Empty: no solids.
   void set_solid(ConstView fluid) { fluid_ = fluid; }
+  // What the last advance() moved out through each boundary face (x_lo, x_hi, ... as in Face;
+  // negative: in) [m^3]: the liquid volume (THINC's Q on the boundary faces, the sweeps' own
+  // numbers, so that the liquid inside changes by exactly minus their sum), and the whole volume
+  // dt A U. Periodic faces: 0.
+  const std::array<double, 6>& boundary_liquid() const { return out_liquid_; }
+  const std::array<double, 6>& boundary_volume() const { return out_volume_; }
 
  private:
   struct Buffers;  // the names one sweep reads and writes
@@ -79,6 +86,8 @@ class VofAdvection {
   long steps_ = 0;
   ConstView fluid_{};
   std::vector<std::string> carried_work_;  // "<component>__sweep", named once
+  std::array<std::vector<double>, 6> face_q_;  // THINC's Q on each boundary face of a sweep (> 0 along +d)
+  std::array<double, 6> out_liquid_{}, out_volume_{};
 };
 
 }  // namespace slurry

@@ -278,6 +278,30 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(r.results.at("bead_rho_max_over_rho_cp") < 1.0);
 }
 
+TEST_CASE("mill.feed_leaves_through_the_screen_and_the_screen_holds_every_bead") {
+  // 100 kg/h through the floor for 0.1 s at 2000 rpm: the screen passes exactly what the floor
+  // feeds (the air above is a sealed cushion: the only other way out), the suspension inside
+  // changes by what the VOF booked through the faces to round-off, and no bead leaves although
+  // beads reach the screen's cells.
+  const slurry::test::Ran r = run_mill({"mill.throughput=100", "time.t_end=0.1", "output.interval=0"}, "feed");
+  REQUIRE(r.outcome.code == 0);
+  const double t = 0.1, fed = 100.0 / 3600.0 * t;  // kg
+  MESSAGE("fed " << r.results.at("mass_in") << " kg, out " << r.results.at("mass_out") << " kg; unbooked suspension "
+                 << r.results.at("suspension_volume_unbooked_relative") << "; screen rho max / rho_cp "
+                 << r.results.at("screen_rho_max_over_rho_cp") << "; energy outflow / work " << r.results.at("energy_outflow_second_half")
+                 << "; specific energy " << r.results.at("specific_energy") << " kWh/t");
+  // The feed's velocity spreads the throughput over the floor's open annulus only (none into the shaft).
+  CHECK(r.results.at("mass_in") == test::near(fed).epsilon(1e-9));
+  CHECK(r.results.at("mass_out") == test::near(fed).epsilon(1e-6));
+  CHECK(r.results.at("suspension_volume_out") == test::near(fed / 1700.0).epsilon(1e-3));  // the screen passes suspension, not air
+  CHECK(std::fabs(r.results.at("suspension_volume_unbooked_relative")) < 1e-11);
+  CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
+  CHECK(r.results.at("screen_rho_max_over_rho_cp") > 0.05);
+  // The feed's kinetic, potential and pressure energy is a thousandth of the shaft's work or less.
+  CHECK(std::fabs(r.results.at("energy_outflow_second_half")) < 1e-3);
+  CHECK(r.results.at("specific_energy") == test::near(r.results.at("power_mean_second_half") / (100.0 / 3600.0) / 3.6).epsilon(1e-12));
+}
+
 TEST_CASE("mill.stiff_drag_and_compaction_fail_explicitly_where_the_implicit_schemes_run") {
   // 0.1 mm beads: beta 64 times the 0.8 mm beads', beta dt (1/rho_b + 1/rho_f) = 30 at the
   // mill's first step: the explicit drag is refused there, the implicit pair runs.
@@ -368,7 +392,8 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   // read back from the folder) and the same energy balance (its integrals in the checkpoint).
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_restart");
-  const std::vector<std::string> common = {"grid.n=[10,40]", "output.interval=0.01"};
+  // With the feed and the screen, whose booked masses and energy flux the checkpoint carries too.
+  const std::vector<std::string> common = {"grid.n=[10,40]", "output.interval=0.01", "mill.throughput=100"};
   auto with = [&](const std::string& t_end) {
     std::vector<std::string> s = common;
     s.push_back("time.t_end=" + t_end);
@@ -386,7 +411,9 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   const std::string ma = test::read_text(dir / "full" / "mill.csv"), mb = test::read_text(dir / "split" / "mill.csv");
   CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
   CHECK(ma == mb);
-  for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque"}) CHECK(full.results.at(k) == rest.results.at(k));
+  for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque", "mass_in", "mass_out", "suspension_volume_out"})
+    CHECK(full.results.at(k) == rest.results.at(k));
+  CHECK(full.results.at("mass_out") > 0.0);
 }
 
 TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {

@@ -344,6 +344,8 @@ TEST_CASE("ns.restart_ends_bit_for_bit") {
       {"heun_two_fluids", "dam_break.toml", {"grid.n=[40,15]", "time.t_end=0.03", "output.interval=0"}},
       {"bcg_two_fluids", "dam_break.toml", {"grid.n=[40,15]", "time.t_end=0.03", "output.interval=0", "ns.scheme=bcg"}},
       {"axisymmetric_swirl", "couette.toml", {"time.t_end=0.6", "ns.steady_tol=0", "ns.viscous=crank_nicolson"}},
+      // An outflow's last faces (gp and U_adv at x_hi, which no cell holds) ride in _last fields.
+      {"inflow_outflow", "channel.toml", {"grid.n=[32,8]", "time.t_end=3", "ns.steady_tol=0", "output.interval=0"}},
   };
   for (const Case& c : cases) {
     const std::string case_name = c.name;
