@@ -232,7 +232,7 @@ slurry::test::Ran run_mill(const std::vector<std::string>& sets, const std::stri
 TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
   // The rotor at rest: the computed settled bed and the hydrostatic suspension and air stay put
   // for 0.2 s. The bed holds the beads' mass the scene asked for.
-  const slurry::test::Ran r = run_mill({"mill.rpm=0", "time.t_end=0.2", "output.interval=0"}, "rest");
+  const slurry::test::Ran r = run_mill({"mill.rpm=0", "mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "rest");
   REQUIRE(r.outcome.code == 0);
   CHECK(r.results.at("bead_mass") == test::near(0.7 * 3480.0 * r.results.at("open_volume")).epsilon(1e-9));
   const double M = r.results.at("bead_mass"), gH = 9.81 * 0.2;
@@ -252,7 +252,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // and thermal energy) over the second half leaves 22 % unaccounted at this grid (the schemes'
   // own dissipation, first order: docs/mill.md has the grid study). The issue's 1 % is not met;
   // the check bounds it and its sign (no energy made).
-  const slurry::test::Ran r = run_mill({"time.t_end=0.2", "output.interval=0"}, "spin");
+  const slurry::test::Ran r = run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "spin");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
   CHECK(std::fabs(r.results.at("suspension_volume_change_relative")) < 1e-12);
