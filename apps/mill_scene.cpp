@@ -16,6 +16,7 @@
 #include "kernels/mixture.hpp"
 #include "kernels/strain_rate.hpp"
 #include "solvers/mill_stepper.hpp"
+#include "solvers/residence_time.hpp"
 
 namespace slurry {
 
@@ -53,6 +54,9 @@ Schema mill_schema() {
   s.real_array("mill.screen_heights", "[0.145, 0.165]", "m",
                "lower and upper edge z of the screen in the chamber's wall (with mill.throughput > 0): it passes the fluid and "
                "holds the beads").length(2, 2);
+  s.boolean("mill.residence_time", false,
+            "the suspension's residence-time distribution (with mill.throughput > 0): a tracer pulse at the feed carried "
+            "by the mean liquid flux of the run's second half until it has left (rtd.csv; docs/mill.md)");
   // The coupling.
   s.choice("mill.drag_law", "gidaspow", {"gidaspow", "wen_yu", "ergun"},
            "drag between beads and fluid: Gidaspow (Ergun above a bead fraction of 0.2, Wen-Yu below), or one branch alone");
@@ -241,6 +245,19 @@ class MillModel final : public Model {
     for (const auto& [n, unit] : std::vector<std::pair<const char*, const char*>>{
              {"b_phi", "1"}, {"m_visc_power_f", "W/m^3"}, {"m_gran_power", "W/m^3"}, {"m_tau_f", "Pa"}, {"m_tau_b", "Pa"}})
       store_.add(n, unit);
+    rtd_ = scene.get_bool("mill.residence_time");
+    if (rtd_ && wall_cols_ == 0) scene.error("mill.residence_time", "needs a feed: mill.throughput > 0");
+    scene.throw_if_errors();
+    if (rtd_) {
+      // The steps' liquid volumes through each face, their sums over the window (state: a
+      // restart continues the sums; the screen's faces, the x faces' last, in a cell field), and
+      // the liquid volume's integral over the window per cell.
+      window_ = 0.5 * scene.get_real("time.t_end");
+      for (const char* n : {"m_liquid_step_x", "m_liquid_step_y", "m_liquid_sum_x", "m_liquid_sum_y", "m_liquid_sum_x_last"})
+        store_.add(n, "m^3");
+      store_.add("m_liquid_volume_time", "m^3 s");
+      fluid_->set_liquid_flux_out({store_["m_liquid_step_x"].view(), store_["m_liquid_step_y"].view(), View{}});
+    }
     hmin_ = std::min(grid_.h[0], grid_.h[1]);
     u_scale_ = std::max({std::sqrt(g_ * H_), 0.2 * omega_ * r_disk_, 1e-3});
   }
@@ -257,6 +274,8 @@ class MillModel final : public Model {
   std::vector<std::string> state_fields() const override {
     std::vector<std::string> s = fluid_->state();
     for (const auto& n : beads_->state()) s.push_back(n);
+    if (rtd_)
+      for (const char* n : {"m_liquid_sum_x", "m_liquid_sum_y", "m_liquid_sum_x_last", "m_liquid_volume_time"}) s.push_back(n);
     return s;
   }
   void set_output_dir(const std::string& dir) override { dir_ = dir; }
@@ -287,7 +306,7 @@ class MillModel final : public Model {
   std::map<std::string, double> checkpoint_reals() const override {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
             {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
-            {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}};
+            {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -304,6 +323,13 @@ class MillModel final : public Model {
     get("mass_out", mass_out_);
     get("suspension_in", suspension_in_);
     get("suspension_out", suspension_out_);
+    get("window_time", window_time_);
+    if (rtd_) {
+      // The sums' last x faces (the screen's) back from their cells.
+      const View F = store_["m_liquid_sum_x"].view();
+      const ConstView C = store_["m_liquid_sum_x_last"].view();
+      for (int j = 0; j < grid_.n[1]; ++j) F(grid_.n[0], j) = C(grid_.n[0] - 1, j);
+    }
     double u = 0;
     get("unconverged", u);
     unconverged_ = (long long)u;
@@ -369,6 +395,7 @@ class MillModel final : public Model {
       }
     }
     last_ = now;
+    if (rtd_ && t_now_ - dt_ >= window_ * (1.0 - 1e-12)) add_to_window();
     series_.push_back(row(t_now_));
   }
   double reference_scale(const std::string& f) const override {
@@ -429,6 +456,7 @@ class MillModel final : public Model {
     }
     r.push_back({"screen_rho_max_over_rho_cp", last.screen_rho_max / beads_->options().material.rho_cp, "1"});
     r.push_back({"screen_rho_mean_over_rho_cp", last.screen_rho_mean / beads_->options().material.rho_cp, "1"});
+    residence_time_results(r);
     r.push_back({"bead_mass", last.bead_mass, "kg"});
     r.push_back({"open_volume", open_volume(), "m^3"});
     r.push_back({"bead_mass_change_relative", (last.bead_mass - series_.front().bead_mass) / series_.front().bead_mass, "1"});
@@ -749,6 +777,78 @@ class MillModel final : public Model {
     return {mx, V > 0 ? M / V : 0.0};
   }
 
+  // The committed step's liquid volumes into the window's sums, and its alpha V dt.
+  void add_to_window() {
+    const Grid g = grid_;
+    for (int d = 0; d < 2; ++d) {
+      const ConstView q = store_[d == 0 ? "m_liquid_step_x" : "m_liquid_step_y"].view();
+      const View S = store_[d == 0 ? "m_liquid_sum_x" : "m_liquid_sum_y"].view();
+      parallel_for("mill_liquid_sum", face_box(g.n, d), [=](int i, int j, int k) { S(i, j, k) += q(i, j, k); });
+    }
+    const ConstView Sx = store_["m_liquid_sum_x"].view();
+    const View last = store_["m_liquid_sum_x_last"].view();
+    const ConstView a = store_["f_alpha"].view();
+    const View Vt = store_["m_liquid_volume_time"].view();
+    const double dt = dt_;
+    parallel_for("mill_liquid_volume", cell_box(g.n), [=](int i, int j, int k) {
+      Vt(i, j, k) += a(i, j, k) * g.cell_volume(i, j, k) * dt;
+      if (i == g.n[0] - 1) last(i, j, k) = Sx(i + 1, j, k);
+    });
+    window_time_ += dt_;
+  }
+  // The residence-time distribution from the window's mean liquid flux (solvers/residence_time.hpp).
+  void residence_time_results(std::vector<Result>& r) {
+    if (!rtd_) return;
+    if (!(window_time_ > 0)) {
+      r.push_back({"residence_time_window", 0.0, "s"});
+      return;
+    }
+    for (const char* n : {"m_rtd_flux_x", "m_rtd_flux_y", "m_rtd_volume", "m_rtd_cell_volume"})
+      if (!store_.has(n)) store_.add(n, "");
+    const Grid g = grid_;
+    const double T = window_time_;
+    for (int d = 0; d < 2; ++d) {
+      const ConstView S = store_[d == 0 ? "m_liquid_sum_x" : "m_liquid_sum_y"].view();
+      const View F = store_[d == 0 ? "m_rtd_flux_x" : "m_rtd_flux_y"].view();
+      parallel_for("mill_rtd_flux", face_box(g.n, d), [=](int i, int j, int k) { F(i, j, k) = S(i, j, k) / T; });
+    }
+    const ConstView Vt = store_["m_liquid_volume_time"].view(), open = store_["f_fluid"].view();
+    const View V = store_["m_rtd_volume"].view(), Vc = store_["m_rtd_cell_volume"].view();
+    parallel_for("mill_rtd_volume", cell_box(g.n), [=](int i, int j, int k) {
+      V(i, j, k) = Vt(i, j, k) / T;
+      Vc(i, j, k) = open(i, j, k) > 0.5 ? g.cell_volume(i, j, k) : 0.0;
+    });
+    ResidenceTimeInput in;
+    in.flux[0] = store_["m_rtd_flux_x"].view();
+    in.flux[1] = store_["m_rtd_flux_y"].view();
+    in.volume = V;
+    in.cell_volume = Vc;
+    in.feed[y_lo] = true;  // the floor; backflow at the screen brings the cell's own tracer
+    const ResidenceTime rt = residence_time(g, in);
+    r.push_back({"residence_time_window", T, "s"});
+    r.push_back({"residence_time_nominal", rt.nominal, "s"});
+    r.push_back({"residence_time_mean", rt.mean, "s"});
+    r.push_back({"residence_time_std", std::sqrt(rt.variance), "s"});
+    r.push_back({"residence_time_recovered", rt.recovered, "1"});
+    r.push_back({"residence_time_feed", rt.q_in, "m^3/s"});
+    r.push_back({"residence_time_steps", double(rt.steps), "1"});
+    // Levenspiel's active share of the volume: the tracer's mean time over V / Q (what the mean
+    // flow's closed recirculations and backflow-fed cells hold back is dead to it).
+    r.push_back({"residence_time_active_fraction", rt.nominal > 0 ? rt.mean / rt.nominal : 0.0, "1"});
+    r.push_back({"residence_time_divergence", rt.divergence_before, "1"});
+    r.push_back({"residence_time_correction", rt.correction, "1"});
+    r.push_back({"residence_time_cells_dropped", double(rt.cells_dropped), "1"});
+    if (!dir_.empty()) {
+      std::ostringstream o;
+      o.precision(10);
+      o << "# " << rt.message << "; dt = " << rt.dt << " s, " << rt.steps << " steps; mean " << rt.mean << " s of V / Q = " << rt.nominal
+        << " s; the window's mean flux: divergence " << rt.divergence_before << ", projected by " << rt.correction
+        << (rt.projection_converged ? "" : " (its solve did not converge)") << "\n" << "t,E\n";
+      for (std::size_t b = 0; b < rt.t.size(); ++b) o << rt.t[b] << "," << rt.E[b] << "\n";
+      write_text_atomic(dir_ + "/rtd.csv", o.str());
+    }
+  }
+
   struct Energy {
     double ke_f, ke_b, pe, thermal, bead_mass, suspension, air, rho_max;
     double total() const { return ke_f + ke_b + pe + thermal; }
@@ -862,6 +962,8 @@ class MillModel final : public Model {
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
+  bool rtd_ = false;
+  double window_ = 0, window_time_ = 0;  // the residence-time window's start and length so far [s]
   long long steps_ = 0, unconverged_ = 0;
   int wall_cols_ = 0, n_chamber_ = 0, screen_cells_ = 0;
   double screen_lo_ = 0, screen_hi_ = 0, inflow_volume_rate_ = 0;

@@ -1,27 +1,32 @@
 #!/usr/bin/env bash
 # Virtual performance tests of the mill (scenes/mill.toml, docs/mill.md): the rotational speed
-# swept over 1000-3000 rpm (five values), each run to t = 0.2 s (the rotor ramped up over
-# 0.05 s; the power is steady after about 0.1 s), at the scene's quick 25 x 100 grid unless GRID is
-# set. Writes mill_sweep.csv (shaft power over the second half, torque of each phase, power and
-# Reynolds numbers on the disks' diameter and the suspension, the energy balance's residual, the
-# dissipation shares, the beads' compaction, steps and wall time) and, through
-# bench/plot_mill_sweep.py, mill_sweep.png (power against speed, power number against Reynolds
-# number, the residual) and mill_distributions.png (volume-weighted histograms of the beads'
-# shear stress and of the granular dissipation rate at the end of each run). The chamber is
-# closed: the throughput axis of the issue is not built (docs/mill.md).
-#   bench/mill_sweep.sh [OUT_DIR]      (default results/bench/mill_sweep; GRID=50,200 for a finer one)
+# swept over 1000-3000 rpm (five values) times the throughput 20, 60, 100 kg/h, each run to
+# t = 0.2 s (the rotor ramped up over 0.05 s; the power is steady after about 0.1 s), at the
+# scene's quick 25 x 100 grid unless GRID is set. Writes mill_sweep.csv (shaft power over the
+# second half, torque of each phase, specific energy, power and Reynolds numbers on the disks'
+# diameter and the suspension, the energy balance's residual and the energy that left through
+# the open faces, the dissipation shares, the beads' compaction in the chamber and at the
+# screen, what the screen passed, the suspension's residence time (mill.residence_time: a tracer
+# pulse on the second half's mean liquid flux; its mean, V / Q, spread and active fraction),
+# steps and wall time) and, through bench/plot_mill_sweep.py, mill_sweep.png, mill_rtd.png (the
+# residence-time distributions) and mill_distributions.png (volume-weighted histograms of the
+# beads' shear stress and of the granular dissipation rate at the end of each run of one
+# throughput).
+#   bench/mill_sweep.sh [OUT_DIR]      (default results/bench/mill_sweep; GRID=50,200 for a finer one;
+#                                        RPMS="..." and FEEDS="..." for other values)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/bench/mill_sweep}
 grid=${GRID:-25,100}
 mkdir -p "$out"
 csv="$out/mill_sweep.csv"
-echo "rpm,grid,exit,power_W,torque_Nm,torque_beads_Nm,torque_fluid_Nm,power_number,reynolds,energy_balance_residual,share_granular,share_viscous,share_drag,bead_rho_max_over_rho_cp,steps,wall_s,machine" > "$csv"
-for rpm in 1000 1500 2000 2500 3000; do
-  name=rpm_$rpm
+echo "rpm,throughput_kg_h,grid,exit,power_W,torque_Nm,torque_beads_Nm,torque_fluid_Nm,specific_energy_kWh_t,power_number,reynolds,energy_balance_residual,energy_outflow_share,share_granular,share_viscous,share_drag,bead_rho_max_over_rho_cp,screen_rho_max_over_rho_cp,screen_rho_mean_over_rho_cp,mass_in_kg,mass_out_kg,suspension_unbooked_relative,bead_mass_change_relative,residence_time_s,residence_time_nominal_s,residence_time_std_s,residence_active_fraction,steps,wall_s,machine" > "$csv"
+for feed in ${FEEDS:-20 60 100}; do
+for rpm in ${RPMS:-1000 1500 2000 2500 3000}; do
+  name=rpm_${rpm}_feed_$feed
   code=0
-  ${SLURRY:-build/bin/slurry} run scenes/mill.toml --set mill.rpm=$rpm --set "grid.n=[$grid]" --set time.t_end=0.2 --set output.interval=0 \
-    --threads 1 --out "$out/$name" > "$out/$name.log" 2>&1 || code=$?
+  ${SLURRY:-build/bin/slurry} run scenes/mill.toml --set mill.rpm=$rpm --set mill.throughput=$feed --set mill.residence_time=true --set "grid.n=[$grid]" --set time.t_end=0.2 \
+    --set output.interval=0 --threads 1 --out "$out/$name" > "$out/$name.log" 2>&1 || code=$?
   s="$out/$name/summary.csv"
   get() { awk -F, -v k="$1" '$1 == k {print $2}' "$s"; }
   wall=$(grep -o 'wall [0-9.]* s' "$out/$name.log" | tail -1 | awk '{print $2}')
@@ -29,7 +34,8 @@ for rpm in 1000 1500 2000 2500 3000; do
   P=${P:-nan}
   # Np = P / (rho n^3 D^5), Re = rho n D^2 / mu: n [1/s], D the disks' diameter, the suspension's rho and mu.
   read -r Np Re < <(awk -v P="$P" -v rpm=$rpm 'BEGIN {n = rpm / 60; D = 0.08; rho = 1700; mu = 0.02; print P / (rho * n^3 * D^5), rho * n * D^2 / mu}')
-  echo "$rpm,${grid/,/x},$code,$P,$(get torque),$(get torque_beads),$(get torque_fluid),$Np,$Re,$(get energy_balance_second_half),$(get dissipation_share_granular),$(get dissipation_share_fluid),$(get dissipation_share_drag),$(get bead_rho_max_over_rho_cp),$(get steps),$wall,$(nproc) cores $(uname -m)" >> "$csv"
+  echo "$rpm,$feed,${grid/,/x},$code,$P,$(get torque),$(get torque_beads),$(get torque_fluid),$(get specific_energy),$Np,$Re,$(get energy_balance_second_half),$(get energy_outflow_second_half),$(get dissipation_share_granular),$(get dissipation_share_fluid),$(get dissipation_share_drag),$(get bead_rho_max_over_rho_cp),$(get screen_rho_max_over_rho_cp),$(get screen_rho_mean_over_rho_cp),$(get mass_in),$(get mass_out),$(get suspension_volume_unbooked_relative),$(get bead_mass_change_relative),$(get residence_time_mean),$(get residence_time_nominal),$(get residence_time_std),$(get residence_time_active_fraction),$(get steps),$wall,$(nproc) cores $(uname -m)" >> "$csv"
+done
 done
 cat "$csv"
 /usr/bin/python3 bench/plot_mill_sweep.py "$out"

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Charts of bench/mill_sweep.sh: plot_mill_sweep.py OUT_DIR (reads OUT_DIR/mill_sweep.csv and the
-runs' last snapshots OUT_DIR/rpm_*/snapshot_*.h5; writes mill_sweep.png, mill_distributions.png)."""
+runs' last snapshots OUT_DIR/rpm_*_feed_*/snapshot_*.h5; and rtd.csv; writes mill_sweep.png, mill_rtd.png, mill_distributions.png)."""
 import csv
 import glob
 import os
@@ -17,26 +17,59 @@ import numpy as np  # noqa: E402
 def main():
     out = sys.argv[1]
     rows = [r for r in csv.DictReader(open(os.path.join(out, "mill_sweep.csv"))) if r["exit"] == "0"]
-    col = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
-    rpm, P = col("rpm"), col("power_W")
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
-    ax[0].plot(rpm, P, "o-", label="shaft power")
-    ax[0].plot(rpm, -col("torque_beads_Nm") * rpm * 2 * np.pi / 60, "s--", label="of it: the beads'")
-    ax[0].set_xlabel("rpm")
-    ax[0].set_ylabel("W")
-    ax[0].legend()
-    ax[1].loglog(col("reynolds"), col("power_number"), "o-")
-    ax[1].set_xlabel("Re = rho n D^2 / mu (suspension, disk diameter)")
-    ax[1].set_ylabel("Np = P / (rho n^3 D^5)")
-    ax[2].plot(rpm, 100 * col("energy_balance_residual"), "o-")
-    ax[2].set_xlabel("rpm")
-    ax[2].set_ylabel("energy balance residual [% of the shaft work]")
-    fig.suptitle(f"closed lab mill, grid {rows[0]['grid']}, t = 0.1-0.2 s")
+    feeds = sorted({float(r["throughput_kg_h"]) for r in rows})
+
+    def col(k, feed):
+        return np.array([float(r[k]) for r in rows if float(r["throughput_kg_h"]) == feed])
+
+    fig, ax = plt.subplots(2, 3, figsize=(15, 8))
+    ax = ax.ravel()
+    for feed in feeds:
+        rpm, lab = col("rpm", feed), f"{feed:g} kg/h"
+        ax[0].plot(rpm, col("power_W", feed), "o-", label=lab)
+        ax[1].plot(rpm, col("specific_energy_kWh_t", feed), "o-", label=lab)
+        ax[2].loglog(col("reynolds", feed), col("power_number", feed), "o-", label=lab)
+        ax[3].plot(rpm, 100 * col("energy_balance_residual", feed), "o-", label=lab)
+        ax[4].plot(rpm, col("screen_rho_max_over_rho_cp", feed), "o-", label=lab + " (largest)")
+        ax[4].plot(rpm, col("screen_rho_mean_over_rho_cp", feed), "s--", label=lab + " (mean)")
+        ax[5].plot(rpm, -col("torque_beads_Nm", feed) * rpm * 2 * np.pi / 60 / col("power_W", feed), "o-", label=lab)
+    ax[0].set_ylabel("shaft power [W]")
+    ax[1].set_ylabel("specific energy [kWh per t of suspension]")
+    ax[1].set_yscale("log")
+    ax[2].set_xlabel("Re = rho n D^2 / mu (suspension, disk diameter)")
+    ax[2].set_ylabel("Np = P / (rho n^3 D^5)")
+    ax[3].set_ylabel("energy balance residual [% of the shaft work]")
+    ax[4].set_ylabel("beads' density at the screen / rho_cp")
+    ax[5].set_ylabel("the beads' share of the shaft power")
+    for i, a in enumerate(ax):
+        if i != 2:
+            a.set_xlabel("rpm")
+        a.legend(fontsize=7)
+    fig.suptitle(f"lab mill, grid {rows[0]['grid']}, t = 0.1-0.2 s")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "mill_sweep.png"), dpi=110)
+    mid = feeds[len(feeds) // 2]
     fig, ax = plt.subplots(1, 2, figsize=(12, 4))
-    runs = [d for d in glob.glob(os.path.join(out, "rpm_*")) if os.path.isdir(d)]
-    for run in sorted(runs, key=lambda s: int(s.rsplit("_", 1)[1])):
+    for feed in feeds:
+        rpm = col("rpm", feed)
+        ax[1].plot(rpm, col("residence_time_s", feed), "o-", label=f"{feed:g} kg/h: tracer mean")
+        ax[1].plot(rpm, col("residence_time_nominal_s", feed), "k:", lw=0.8)
+    for run in sorted(glob.glob(os.path.join(out, f"rpm_*_feed_{mid:g}", "rtd.csv")), key=lambda s: int(s.split("rpm_")[1].split("_")[0])):
+        t, E = np.loadtxt(run, delimiter=",", skiprows=2, unpack=True)
+        ax[0].plot(t, E, label=run.split("rpm_")[1].split("_")[0] + " rpm")
+    ax[0].set_xlabel("t [s]")
+    ax[0].set_ylabel("E(t) [1/s]")
+    ax[0].set_title(f"residence-time distribution, {mid:g} kg/h")
+    ax[0].legend(fontsize=7)
+    ax[1].set_xlabel("rpm")
+    ax[1].set_ylabel("mean residence time [s] (dotted: V / Q)")
+    ax[1].set_yscale("log")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "mill_rtd.png"), dpi=110)
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4))
+    runs = [d for d in glob.glob(os.path.join(out, f"rpm_*_feed_{mid:g}")) if os.path.isdir(d)]
+    for run in sorted(runs, key=lambda s: int(os.path.basename(s).split("_")[1])):
         snaps = sorted(glob.glob(os.path.join(run, "snapshot_*.h5")))
         if not snaps:
             continue
@@ -46,7 +79,7 @@ def main():
             dz = f["grid/y"][1] - f["grid/y"][0]
             V = np.tile(2 * np.pi * r * dr * dz, (f["grid/y"].shape[0], 1))
             tau, eps = f["fields/m_tau_b"][...], f["fields/m_gran_power"][...]
-        label = run.rsplit("_", 1)[1] + " rpm"
+        label = os.path.basename(run).split("_")[1] + " rpm"
         for a, q in ((ax[0], tau), (ax[1], eps)):
             m = q > 0
             a.hist(np.log10(q[m]), bins=40, weights=V[m] / V[m].sum(), histtype="step", label=label)
@@ -55,9 +88,10 @@ def main():
     for a in ax:
         a.set_ylabel("volume fraction of the chamber")
         a.legend()
+    fig.suptitle(f"{mid:g} kg/h, at t = 0.2 s")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "mill_distributions.png"), dpi=110)
-    print("wrote", os.path.join(out, "mill_sweep.png"), "and mill_distributions.png")
+    print("wrote", os.path.join(out, "mill_sweep.png"), ", mill_rtd.png and mill_distributions.png")
 
 
 if __name__ == "__main__":

@@ -206,6 +206,11 @@ class NsStepper {
   const std::vector<std::string>& velocity() const { return vel_; }
   // Two fluids: the transport of alpha (its boundary fluxes of the last step), else nullptr.
   const VofAdvection* vof() const { return vof_.get(); }
+  // Two fluids: each step writes the liquid volume its VOF moved through every face into these
+  // face fields [m^3] (VofAdvection::set_liquid_flux_out).
+  void set_liquid_flux_out(const std::array<View, 3>& faces) {
+    if (vof_) vof_->set_liquid_flux_out(faces);
+  }
 
  private:
   struct Implicit;

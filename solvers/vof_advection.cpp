@@ -76,6 +76,8 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
   double* const q_first = bc_.periodic(d) ? nullptr : face_q_[std::size_t(2 * d)].data();
   double* const q_last = bc_.periodic(d) ? nullptr : face_q_[std::size_t(2 * d + 1)].data();
   const int nd = g.n[std::size_t(d)];
+  const View qf = flux_out_[std::size_t(d)];
+  const bool flux_on = qf.p != nullptr;
   parallel_for("vof_sweep", cell_box(g.n), [=](int i, int j, int k) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
     const int id = d == 0 ? i : d == 1 ? j : k;
@@ -87,6 +89,10 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
       for (int c = 0; c < nq; ++c) qo[c](i, j, k) = q[c](i, j, k);
       if (q_first && id == 0) q_first[across] = 0.0;
       if (q_last && id == nd - 1) q_last[across] = 0.0;
+      if (flux_on) {
+        qf(i + di, j + dj, k + dk) = 0.0;
+        if (id == 0) qf(i, j, k) = 0.0;
+      }
       return;
     }
     // alpha at (x, y, z) as the reconstructions read it beside a solid: a solid cell reads as the
@@ -117,6 +123,10 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
     const double q_lo = face_volume(i, j, k), q_hi = face_volume(i + di, j + dj, k + dk);
     if (q_first && id == 0) q_first[across] = q_lo;
     if (q_last && id == nd - 1) q_last[across] = q_hi;
+    if (flux_on) {
+      qf(i + di, j + dj, k + dk) = q_hi;  // each face once: the hi face of the cell below it,
+      if (id == 0) qf(i, j, k) = q_lo;    // and the first face of the row
+    }
     const double A_lo = g.face_area(d, i, j, k), A_hi = g.face_area(d, i + di, j + dj, k + dk);
     const double U_lo = u(i, j, k), U_hi = u(i + di, j + dj, k + dk);
     const double dil = A_hi * U_hi - A_lo * U_lo;

@@ -72,6 +72,10 @@ class VofAdvection {
   // numbers, so that the liquid inside changes by exactly minus their sum), and the whole volume
   // dt A U. Periodic faces: 0.
   const std::array<double, 6>& boundary_liquid() const { return out_liquid_; }
+  // With face fields set (one per direction; empty views: off), each advance writes to them the
+  // liquid volume it moved through every face [m^3, > 0 along +d]: summed over the steps of a
+  // window and divided by its length, the mean liquid flux (solvers/residence_time.hpp).
+  void set_liquid_flux_out(const std::array<View, 3>& faces) { flux_out_ = faces; }
   const std::array<double, 6>& boundary_volume() const { return out_volume_; }
 
  private:
@@ -88,6 +92,7 @@ class VofAdvection {
   std::vector<std::string> carried_work_;  // "<component>__sweep", named once
   std::array<std::vector<double>, 6> face_q_;  // THINC's Q on each boundary face of a sweep (> 0 along +d)
   std::array<double, 6> out_liquid_{}, out_volume_{};
+  std::array<View, 3> flux_out_{};
 };
 
 }  // namespace slurry

@@ -445,3 +445,25 @@ TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {
   CHECK(order > 0.8);
   CHECK(plain > 2.0 * exact);
 }
+
+TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
+  // A coarse mill (10 x 40) fed 100 kg/h for 0.1 s: the tracer rides the second half's mean
+  // liquid flux. Its feed is the throughput (the VOF's own face sums at the floor), its volume
+  // the suspension's, all of it leaves, and it leaves earlier than V / Q (the mean flow's
+  // recirculations are dead to it: Levenspiel's active fraction below 1).
+  const slurry::test::Ran r = run_mill({"grid.n=[10,40]", "mill.throughput=100", "mill.residence_time=true", "time.t_end=0.1",
+                                        "output.interval=0"}, "rtd");
+  REQUIRE(r.outcome.code == 0);
+  MESSAGE("mean " << r.results.at("residence_time_mean") << " s of V / Q = " << r.results.at("residence_time_nominal") << " s; std "
+                  << r.results.at("residence_time_std") << " s; divergence " << r.results.at("residence_time_divergence")
+                  << ", correction " << r.results.at("residence_time_correction") << "; " << r.results.at("residence_time_steps") << " steps");
+  CHECK(r.results.at("residence_time_feed") == test::near(100.0 / 3600.0 / 1700.0).epsilon(1e-9));
+  CHECK(r.results.at("residence_time_recovered") == test::near(1.0).epsilon(1e-6));
+  CHECK(r.results.at("residence_time_window") == test::near(0.05).epsilon(0.02));
+  // V / Q: the suspension's volume (less what sits in cells under 1 % liquid) over the feed.
+  const double V = r.results.at("residence_time_nominal") * r.results.at("residence_time_feed");
+  const double suspension = r.results.at("open_volume") - 0.03 * 3.14159265358979 * 0.05 * 0.05;  // the air above 0.17 m
+  CHECK(V == test::near(suspension).epsilon(0.03));
+  CHECK(r.results.at("residence_time_active_fraction") > 0.2);
+  CHECK(r.results.at("residence_time_active_fraction") < 1.0);
+}
