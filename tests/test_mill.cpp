@@ -387,31 +387,35 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
 #include "core/snapshot.hpp"
 
 TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
-  // 0.02 s in one run, or 0.01 s (mid-ramp: the rotor's speed comes from the time) and a restart
-  // from its checkpoint: the same state bit for bit, the same mill.csv (rows before the restart
-  // read back from the folder) and the same energy balance (its integrals in the checkpoint).
+  // 0.02 s in one run, or stopped at an odd step mid-ramp (the rotor's speed comes from the time)
+  // and resumed from its checkpoint: the same state bit for bit, the same mill.csv (rows before the
+  // restart read back from the folder) and the same energy balance and booked masses (their
+  // integrals in the checkpoint), with the feed, the screen and the residence time's window sums.
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_restart");
-  // With the feed and the screen, whose booked masses and energy flux the checkpoint carries too.
-  const std::vector<std::string> common = {"grid.n=[10,40]", "output.interval=0.01", "mill.throughput=100"};
-  auto with = [&](const std::string& t_end) {
-    std::vector<std::string> s = common;
-    s.push_back("time.t_end=" + t_end);
-    return s;
-  };
-  const slurry::test::Ran full = slurry::test::run_file(file, with("0.02"), (dir / "full").string());
+  const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0.01", "mill.throughput=100", "mill.residence_time=true",
+                                         "time.t_end=0.02"};
+  const slurry::test::Ran full = slurry::test::run_file(file, sets, (dir / "full").string());
   REQUIRE(full.outcome.code == exit_ok);
-  REQUIRE(slurry::test::run_file(file, with("0.01"), (dir / "split").string()).outcome.code == exit_ok);
-  const slurry::test::Ran rest = slurry::test::run_file(file, with("0.02"), (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
+  auto first = sets;
+  const long stop = long(full.outcome.step * 3 / 4) | 1;  // inside the window (its second half)
+  first.push_back("time.max_steps=" + std::to_string(stop));
+  const slurry::test::Ran part = slurry::test::run_file(file, first, (dir / "split").string());
+  REQUIRE(part.outcome.code == exit_ok);
+  REQUIRE(part.outcome.step == stop);
+  const slurry::test::Ran rest = slurry::test::run_file(file, sets, (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
   REQUIRE(rest.outcome.code == exit_ok);
+  CHECK(rest.outcome.first_step == stop);
   CHECK(rest.outcome.step == full.outcome.step);
   const Snapshot a = read_snapshot((dir / "full" / "checkpoint.h5").string());
   const Snapshot b = read_snapshot((dir / "split" / "checkpoint.h5").string());
+  CHECK(a.fields.count("m_liquid_sum_x") == 1);
   for (const auto& [name, f] : a.fields) CHECK_MESSAGE(f.values == b.fields.at(name).values, name);
   const std::string ma = test::read_text(dir / "full" / "mill.csv"), mb = test::read_text(dir / "split" / "mill.csv");
   CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
   CHECK(ma == mb);
-  for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque", "mass_in", "mass_out", "suspension_volume_out"})
+  for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque", "mass_in", "mass_out", "suspension_volume_out",
+                        "residence_time_mean", "residence_time_window"})
     CHECK(full.results.at(k) == rest.results.at(k));
   CHECK(full.results.at("mass_out") > 0.0);
 }
