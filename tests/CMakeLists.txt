@@ -45,6 +45,9 @@ endforeach()
 
 # docs/equations.md against the code: every file, function and test it names exists.
 add_test(NAME docs.equations_table COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/equations_table.sh ${CMAKE_SOURCE_DIR})
+# Every command of the README and docs/tutorial.md, run at a quick resolution (the demo included).
+add_test(NAME docs.commands COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_commands.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:slurry>)
+set_tests_properties(docs.commands PROPERTIES TIMEOUT 600)
 
 # The XDMF index against the rules ParaView's readers follow (no ParaView needed).
 add_test(NAME core.xdmf_layout COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/xdmf_layout.sh
