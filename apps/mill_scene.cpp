@@ -451,8 +451,8 @@ class MillModel final : public Model {
     }
     if (wall_cols_ > 0 && last.power > 0) {
       const double steady = span > 0 ? (last.work - mid.work) / span : last.power;
-      // kWh per tonne of suspension fed: W / (kg/s) = J/kg; 1 kWh/t = 3.6 J/kg.
-      r.push_back({"specific_energy", steady / (inflow_volume_rate_ * fluid_->options().rho) / 3.6, "kWh/t"});
+      // kWh per tonne of suspension fed: W / (kg/s) = J/kg, and 1 kWh/t = 3.6e6 J / 1000 kg = 3600 J/kg.
+      r.push_back({"specific_energy", steady / (inflow_volume_rate_ * fluid_->options().rho) / 3600.0, "kWh/t"});
     }
     r.push_back({"screen_rho_max_over_rho_cp", last.screen_rho_max / beads_->options().material.rho_cp, "1"});
     r.push_back({"screen_rho_mean_over_rho_cp", last.screen_rho_mean / beads_->options().material.rho_cp, "1"});
@@ -837,7 +837,13 @@ class MillModel final : public Model {
     r.push_back({"residence_time_active_fraction", rt.nominal > 0 ? rt.mean / rt.nominal : 0.0, "1"});
     r.push_back({"residence_time_divergence", rt.divergence_before, "1"});
     r.push_back({"residence_time_correction", rt.correction, "1"});
+    r.push_back({"residence_time_divergence_after", rt.divergence_after, "1"});
     r.push_back({"residence_time_cells_dropped", double(rt.cells_dropped), "1"});
+    // What the mean flux reaches from the feed (the tracer's mean is that volume over Q), and the
+    // screen's backflow: the liquid coming back in through it, over the feed.
+    r.push_back({"residence_time_reached_fraction", rt.nominal > 0 ? rt.reached_volume / (rt.nominal * rt.q_in) : 0.0, "1"});
+    r.push_back({"residence_time_reached_over_feed", rt.q_in > 0 ? rt.reached_volume / rt.q_in : 0.0, "s"});
+    r.push_back({"screen_backflow_over_feed", rt.q_in > 0 ? rt.backflow / rt.q_in : 0.0, "1"});
     if (!dir_.empty()) {
       std::ostringstream o;
       o.precision(10);
@@ -922,7 +928,7 @@ class MillModel final : public Model {
   void write_series() const {
     if (dir_.empty()) return;
     std::ostringstream o;
-    o.precision(10);
+    o.precision(17);  // what a restart reads back is the row as it was (round trip)
     o << header();
     for (const Row& r : series_) {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,

@@ -144,6 +144,16 @@ void project_divergence_free(const Grid& g, FieldStore& work, std::vector<unsign
           }
         }
       }
+  double after = 0.0;
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (!part[g.cell_index(i, j, k)]) continue;
+        double div = 0.0;
+        for (int d = 0; d < g.dim; ++d) div += flux(d, i + (d == 0), j + (d == 1), k + (d == 2)) - flux(d, i, j, k);
+        after += std::fabs(div);
+      }
+  out.divergence_after = total > 0 ? after / total : 0.0;
   out.projected = true;
   out.divergence_before = total > 0 ? before / total : 0.0;
   out.correction = total > 0 ? change / total : 0.0;
@@ -201,13 +211,77 @@ ResidenceTime residence_time(const Grid& g, const ResidenceTimeInput& in) {
           for (int side = 0; side < 2; ++side) {
             const int kd = kind(d, side, i, j, k);
             const double e = fc.entering(d, side, i, j, k);
-            if (kd == 2) continue;  // backflow brings the cell's own c: no change
             enter += e;
             if (kd == 1) q_in += e;
           }
         rate = std::max(rate, enter / in.volume(i, j, k));
       }
   out.q_in = q_in;
+  // The volume downstream of the feed along the flux (what a pulse can reach: for a divergence-free
+  // flux the mean time is exactly that over Q), and the flux coming back in through the outlets.
+  {
+    std::vector<unsigned char> seen(N, 0);
+    std::deque<std::array<int, 3>> queue;
+    double backflow = 0.0;
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) {
+          const std::size_t q = g.cell_index(i, j, k);
+          if (!part[q]) continue;
+          for (int d = 0; d < g.dim; ++d)
+            for (int side = 0; side < 2; ++side) {
+              const int kd = kind(d, side, i, j, k);
+              const double e = fc.entering(d, side, i, j, k);
+              if (kd == 2) backflow += e;
+              if (kd == 1 && e > 0.0 && !seen[q]) {
+                seen[q] = 1;
+                queue.push_back({i, j, k});
+              }
+            }
+        }
+    double reached = 0.0;
+    bool outside_reached = false;  // the outlets' mix, which the backflow brings back
+    auto back_in = [&]() {
+      for (int k = 0; k < g.n[2]; ++k)
+        for (int j = 0; j < g.n[1]; ++j)
+          for (int i = 0; i < g.n[0]; ++i) {
+            const std::size_t q = g.cell_index(i, j, k);
+            if (!part[q] || seen[q]) continue;
+            for (int d = 0; d < g.dim; ++d)
+              for (int side = 0; side < 2; ++side)
+                if (kind(d, side, i, j, k) == 2 && fc.entering(d, side, i, j, k) > 0.0 && !seen[q]) {
+                  seen[q] = 1;
+                  queue.push_back({i, j, k});
+                }
+          }
+    };
+    while (!queue.empty()) {
+      const auto [i, j, k] = queue.front();
+      queue.pop_front();
+      reached += in.volume(i, j, k);
+      for (int d = 0; d < g.dim; ++d)
+        for (int side = 0; side < 2; ++side) {
+          const int kd = kind(d, side, i, j, k);
+          if (fc.leaving(d, side, i, j, k) <= 0.0 || kd == 1) continue;
+          if (kd == 2) {
+            if (!outside_reached) {
+              outside_reached = true;
+              back_in();
+            }
+            continue;
+          }
+          const int s = side ? 1 : -1;
+          const int ni = i + (d == 0) * s, nj = j + (d == 1) * s, nk = k + (d == 2) * s;
+          const std::size_t q = g.cell_index(ni, nj, nk);
+          if (part[q] && !seen[q]) {
+            seen[q] = 1;
+            queue.push_back({ni, nj, nk});
+          }
+        }
+    }
+    out.reached_volume = reached;
+    out.backflow = backflow;
+  }
   if (!(q_in > 0.0) || !(rate > 0.0)) {
     out.message = "no liquid enters through the feed: no residence time";
     return out;
@@ -219,6 +293,15 @@ ResidenceTime residence_time(const Grid& g, const ResidenceTimeInput& in) {
   const double bin = out.nominal / 100.0;  // E sampled on bins (the steps may be many more)
   std::vector<double> bins;
   const double M0 = q_in * dt;  // the pulse: c = 1 at the feed for one step
+  double out_flux = 0.0;        // the liquid leaving through the outlets [m^3/s]
+  const double back_flux = out.backflow;
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i)
+        if (part[g.cell_index(i, j, k)])
+          for (int d = 0; d < g.dim; ++d)
+            for (int side = 0; side < 2; ++side)
+              if (kind(d, side, i, j, k) == 2) out_flux += fc.leaving(d, side, i, j, k);
   double left = 0.0, m1 = 0.0, m2 = 0.0, inside_before = 0.0, t_before = 0.0;
   const unsigned char* pp = part.data();
   const ConstView vol = in.volume;
@@ -235,19 +318,20 @@ ResidenceTime residence_time(const Grid& g, const ResidenceTimeInput& in) {
     const double c_in = n == 0 ? 1.0 : 0.0;
     const double* cp = c.data();
     double* cnp = cn.data();
-    // The tracer's net flux out through the boundary faces other than the feed (upwind: the
-    // cells' values at t; backflow returns the cell's own).
-    const double out_rate = parallel_reduce("rtd_outflow", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
-                                            [=](int i, int j, int k) {
-                                              const std::size_t q = gg.cell_index(i, j, k);
-                                              if (!pp[q]) return 0.0;
-                                              double s = 0.0;
-                                              for (int d = 0; d < gg.dim; ++d)
-                                                for (int side = 0; side < 2; ++side)
-                                                  if (kind(d, side, i, j, k) == 2)
-                                                    s += (fc.leaving(d, side, i, j, k) - fc.entering(d, side, i, j, k)) * cp[q];
-                                              return s;
-                                            });
+    // The tracer leaving through the outlets (upwind: the cells' values at t), their mix c_mix
+    // (what the backflow brings back in), and the net out.
+    const double leaving = parallel_reduce("rtd_outflow", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                                           [=](int i, int j, int k) {
+                                             const std::size_t q = gg.cell_index(i, j, k);
+                                             if (!pp[q]) return 0.0;
+                                             double s = 0.0;
+                                             for (int d = 0; d < gg.dim; ++d)
+                                               for (int side = 0; side < 2; ++side)
+                                                 if (kind(d, side, i, j, k) == 2) s += fc.leaving(d, side, i, j, k) * cp[q];
+                                             return s;
+                                           });
+    const double c_mix = out_flux > 0 ? leaving / out_flux : 0.0;
+    const double out_rate = leaving - back_flux * c_mix;
     parallel_for("rtd_step", cell_box(g.n), [=](int i, int j, int k) {
       const std::size_t q = gg.cell_index(i, j, k);
       if (!pp[q]) {
@@ -260,10 +344,9 @@ ResidenceTime residence_time(const Grid& g, const ResidenceTimeInput& in) {
           const double e = fc.entering(d, side, i, j, k);
           if (e == 0.0) continue;
           const int kd = kind(d, side, i, j, k);
-          if (kd == 2) continue;
           const int s = side ? 1 : -1;
           const int ni = i + (d == 0) * s, nj = j + (d == 1) * s, nk = k + (d == 2) * s;
-          const double up = kd == 1 ? c_in : pp[gg.cell_index(ni, nj, nk)] ? cp[gg.cell_index(ni, nj, nk)] : 0.0;
+          const double up = kd == 1 ? c_in : kd == 2 ? c_mix : pp[gg.cell_index(ni, nj, nk)] ? cp[gg.cell_index(ni, nj, nk)] : 0.0;
           acc += e * (up - cp[q]);
         }
       cnp[q] = cp[q] + dt * acc / vol(i, j, k);

@@ -14,9 +14,11 @@
 // whose pulse leaves with the mean time V_total / Q of steady flow (Danckwerts). Cells holding
 // less than `min_fraction` of their volume in liquid take no part (the air above the surface).
 // The pulse is one step of c = 1 at the feed's faces; liquid entering through any other boundary
-// face (backflow at an outlet) brings the cell's own c (zero gradient, as the flow's outflow
-// boundary has it). E(t) is the net tracer flux out through the other boundary faces over what
-// entered. Whatever is left inside when the run stops (`tail`) is booked as leaving with the
+// face (backflow at an outlet: the mill's screen breathes at 50 times its net flow) brings the mix
+// of what leaves through the outlets in that step (a well-mixed outside of no volume): fresh
+// liquid there would dilute the tracer and shorten its mean. E(t) is the net tracer flux out through
+// the outlets over what entered; for a divergence-free flux its mean is the volume downstream of the
+// feed (`reached_volume`, the outlets' mix counting as downstream) over Q. Whatever is left inside when the run stops (`tail`) is booked as leaving with the
 // decay time of the content over the last checks (an exponential tail).
 
 #include <array>
@@ -58,7 +60,10 @@ struct ResidenceTime {
   bool projected = false, projection_converged = false;
   double divergence_before = 0;  // sum over the cells of |div F| over the sum of |F| on the faces
   double correction = 0;         // the projection's sum of |dF| over the same
+  double divergence_after = 0;   // sum of |div F| after it, over the same
   long cells_dropped = 0;        // taking cells not connected to an outlet
+  double reached_volume = 0;     // the taking cells' liquid volume downstream of the feed [m^3]
+  double backflow = 0;           // liquid flux coming in through the outlets [m^3/s]
   std::string message;       // how it stopped
 };
 

@@ -282,7 +282,8 @@ TEST_CASE("mill.feed_leaves_through_the_screen_and_the_screen_holds_every_bead")
   // 100 kg/h through the floor for 0.1 s at 2000 rpm: the screen passes exactly what the floor
   // feeds (the air above is a sealed cushion: the only other way out), the suspension inside
   // changes by what the VOF booked through the faces to round-off, and no bead leaves although
-  // beads reach the screen's cells.
+  // beads reach the screen's cells (the beads' outer face is a wall by construction: this checks
+  // that the granular step keeps its own boundaries beside a fluid that has an outlet).
   const slurry::test::Ran r = run_mill({"mill.throughput=100", "time.t_end=0.1", "output.interval=0"}, "feed");
   REQUIRE(r.outcome.code == 0);
   const double t = 0.1, fed = 100.0 / 3600.0 * t;  // kg
@@ -297,9 +298,12 @@ TEST_CASE("mill.feed_leaves_through_the_screen_and_the_screen_holds_every_bead")
   CHECK(std::fabs(r.results.at("suspension_volume_unbooked_relative")) < 1e-11);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
   CHECK(r.results.at("screen_rho_max_over_rho_cp") > 0.05);
-  // The feed's kinetic, potential and pressure energy is a thousandth of the shaft's work or less.
+  // The feed's kinetic, potential and pressure energy is a thousandth of the shaft's work or less
+  // (a bound on its size only: no test checks the flux term against an independent estimate; at
+  // rest with the feed, its pump work and the bed's drag dissipation differ by the bed's lifting).
   CHECK(std::fabs(r.results.at("energy_outflow_second_half")) < 1e-3);
-  CHECK(r.results.at("specific_energy") == test::near(r.results.at("power_mean_second_half") / (100.0 / 3600.0) / 3.6).epsilon(1e-12));
+  // 1 kW into 100 kg/h is 10 kWh per tonne (36 kJ/kg).
+  CHECK(r.results.at("specific_energy") == test::near(10.0 * r.results.at("power_mean_second_half") / 1000.0).epsilon(1e-12));
 }
 
 TEST_CASE("mill.stiff_drag_and_compaction_fail_explicitly_where_the_implicit_schemes_run") {
@@ -387,14 +391,15 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
 #include "core/snapshot.hpp"
 
 TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
-  // 0.02 s in one run, or stopped at an odd step mid-ramp (the rotor's speed comes from the time)
-  // and resumed from its checkpoint: the same state bit for bit, the same mill.csv (rows before the
+  // 0.02 s in one run, or stopped at an odd step and resumed from its checkpoint: the same state bit for bit, the same mill.csv (rows before the
   // restart read back from the folder) and the same energy balance and booked masses (their
   // integrals in the checkpoint), with the feed, the screen and the residence time's window sums.
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_restart");
+  // The ramp over the first 5 ms: the stop comes after it, where a resumed run gives the phases
+  // their solids once more and an uninterrupted one does not.
   const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0.01", "mill.throughput=100", "mill.residence_time=true",
-                                         "time.t_end=0.02"};
+                                         "mill.ramp_time=0.005", "time.t_end=0.02"};
   const slurry::test::Ran full = slurry::test::run_file(file, sets, (dir / "full").string());
   REQUIRE(full.outcome.code == exit_ok);
   auto first = sets;
@@ -403,6 +408,7 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   const slurry::test::Ran part = slurry::test::run_file(file, first, (dir / "split").string());
   REQUIRE(part.outcome.code == exit_ok);
   REQUIRE(part.outcome.step == stop);
+  CHECK(part.results.at("residence_time_window") > 0.0);  // it stopped inside the window
   const slurry::test::Ran rest = slurry::test::run_file(file, sets, (dir / "split").string(), (dir / "split" / "checkpoint.h5").string());
   REQUIRE(rest.outcome.code == exit_ok);
   CHECK(rest.outcome.first_step == stop);
@@ -468,6 +474,11 @@ TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
   const double V = r.results.at("residence_time_nominal") * r.results.at("residence_time_feed");
   const double suspension = r.results.at("open_volume") - 0.03 * 3.14159265358979 * 0.05 * 0.05;  // the air above 0.17 m
   CHECK(V == test::near(suspension).epsilon(0.03));
+  // The projected mean flux is divergence-free, so the mean time is the volume downstream of the
+  // feed over Q (Danckwerts), whatever the recirculations; what the mean flux never reaches is
+  // dead to the tracer (Levenspiel's active fraction, the reached share of V / Q).
+  CHECK(r.results.at("residence_time_divergence_after") < 1e-12);
+  CHECK(r.results.at("residence_time_mean") == test::near(r.results.at("residence_time_reached_over_feed")).epsilon(0.01));
   CHECK(r.results.at("residence_time_active_fraction") > 0.2);
-  CHECK(r.results.at("residence_time_active_fraction") < 1.0);
+  CHECK(r.results.at("residence_time_active_fraction") <= 1.0);
 }

@@ -127,7 +127,7 @@ TEST_CASE("mill.residence_time_books_the_tail_and_backflow") {
   CHECK(r.recovered == test::near(1.0).epsilon(1e-9));
   CHECK(r.mean == test::near(4.0).epsilon(0.01));
   // Backflow at the outlet (an outlet face with liquid coming in beside one going out) brings the
-  // cell's own tracer: a row of 4, the last cell's x_hi face out 1.5 m^3/s and its y_hi face in
+  // outlets' mix: a row of 4, the last cell's x_hi face out 1.5 m^3/s and its y_hi face in
   // 0.5 m^3/s from outside: the feed's 1 m^3/s takes 4 s in all, like the row without it would.
   Setup b(4, 1);
   for (int i = 0; i <= 3; ++i) b.s["Fx"].view()(i, 0) = 1.0;
@@ -138,6 +138,24 @@ TEST_CASE("mill.residence_time_books_the_tail_and_backflow") {
   CHECK(rb.nominal == test::near(4.0).epsilon(1e-14));
   CHECK(rb.recovered == test::near(1.0).epsilon(1e-8));
   CHECK(rb.mean == test::near(4.0).epsilon(0.02));
+  CHECK(rb.backflow == test::near(0.5).epsilon(1e-14));
+  // A cell fed by backflow alone: (0,0) -> (1,0) -> out 1.5 m^3/s through x_hi, (1,1) takes 0.5
+  // back in through x_hi and passes it down into (1,0). Its liquid is the outlets' mix, not fresh:
+  // all three cells are downstream of the feed, mean 3 m^3 / 1 m^3/s = 3 s (fresh backflow would
+  // dilute the tracer: steady c = 1, 2/3, 0 and a mean of 1.7 s).
+  Setup c(2, 2);
+  c.s["Fx"].view()(0, 0) = 1.0;
+  c.s["Fx"].view()(1, 0) = 1.0;
+  c.s["Fx"].view()(2, 0) = 1.5;
+  c.s["Fx"].view()(2, 1) = -0.5;
+  c.s["Fy"].view()(1, 1) = -0.5;
+  ResidenceTimeInput ci = c.input();
+  ci.min_fraction = 0.0;
+  c.s["V"].view()(0, 1) = 0.0;  // (0, 1) holds no liquid
+  const ResidenceTime rc = residence_time(c.g, ci);
+  MESSAGE("backflow-fed cell: mean " << rc.mean << " s, reached " << rc.reached_volume << " m^3");
+  CHECK(rc.reached_volume == test::near(3.0).epsilon(1e-14));
+  CHECK(rc.mean == test::near(3.0).epsilon(1e-6));
 }
 
 TEST_CASE("mill.residence_time_projects_a_divergent_mean_flux") {
@@ -160,4 +178,19 @@ TEST_CASE("mill.residence_time_projects_a_divergent_mean_flux") {
   CHECK(p.recovered == test::near(1.0).epsilon(1e-8));
   CHECK(p.mean == test::near(20.0).epsilon(1e-6));
   CHECK(std::fabs(raw.mean - 20.0) > 0.3);
+}
+
+TEST_CASE("mill.residence_time_projects_the_outlets_flux") {
+  // The row of 10 tanks whose outlet face carries 0.7 m^3/s against the feed's 0.5: the projection
+  // takes the excess out through its Dirichlet outlet (psi = 0 there): 0.5 everywhere, 20 s.
+  Setup a(10, 1);
+  for (int i = 0; i <= 10; ++i) a.s["Fx"].view()(i, 0) = 0.5;
+  a.s["Fx"].view()(10, 0) = 0.7;
+  ResidenceTimeInput in = a.input();
+  in.cfl = 0.1;
+  const ResidenceTime p = residence_time(a.g, in);
+  CHECK(p.projection_converged);
+  CHECK(p.divergence_after < 1e-14);
+  CHECK(p.correction == test::near(0.2 / 5.7).epsilon(1e-9));  // only the outlet face changes, by 0.2
+  CHECK(p.mean == test::near(20.0).epsilon(1e-6));
 }

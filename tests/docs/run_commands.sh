@@ -110,6 +110,8 @@ while IFS='|' read -r _ code _ example _; do
   fi
 done < <(grep -E '^\| [0-9]+ \|' "$root/docs/tutorial.md")
 
-echo "docs: $ran blocks and table rows run"
-[ "$ran" -ge 8 ] || { echo "docs: fewer commands than the docs hold: the extraction broke"; fail=1; }
+blocks=$(( $(grep -c '^```sh' "$root/README.md") + $(grep -c '^```sh' "$root/docs/tutorial.md") ))
+rows=$(grep -E '^\| [0-9]+ \|' "$root/docs/tutorial.md" | grep -c '`slurry ')
+echo "docs: $ran blocks and table rows run ($blocks blocks, $rows rows with an example)"
+[ "$ran" -eq $((blocks + rows)) ] || { echo "docs: the docs hold $((blocks + rows)), $ran ran: the extraction broke"; fail=1; }
 exit $fail
