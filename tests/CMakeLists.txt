@@ -46,7 +46,14 @@ endforeach()
 # docs/equations.md against the code: every file, function and test it names exists.
 add_test(NAME docs.equations_table COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/equations_table.sh ${CMAKE_SOURCE_DIR})
 # Every command of the README and docs/tutorial.md, run at a quick resolution (the demo included).
-add_test(NAME docs.commands COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_commands.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:slurry>)
+# (The benchmark binaries only where they are built: SLURRY_BENCH, off under the sanitizers.)
+if(SLURRY_BENCH)
+  set(slurry_docs_bench 1)
+else()
+  set(slurry_docs_bench 0)
+endif()
+add_test(NAME docs.commands COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_commands.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:slurry>
+                                    ${slurry_docs_bench})
 set_tests_properties(docs.commands PROPERTIES TIMEOUT 600)
 
 # The XDMF index against the rules ParaView's readers follow (no ParaView needed).

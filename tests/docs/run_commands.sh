@@ -9,11 +9,15 @@
 #   - The benchmark scripts (README, "Benchmarks") run for minutes to hours against peers that
 #     need Debian packages the build does not: each must exist and parse (bash -n); the two
 #     benchmark binaries the README calls run at a small size.
-#   - A line whose comment says "exit N" must exit N.
-#   tests/docs/run_commands.sh SOURCE_DIR BUILD_BIN_DIR
+#   - A line whose comment says "exit N" must exit N. (A '#' inside quotes would cut the command
+#     there: the docs have none.) The quick grid comes after a command's own grid.n and wins.
+#   tests/docs/run_commands.sh SOURCE_DIR BUILD_BIN_DIR [BENCH]
+#   BENCH 1 (default): the benchmark binaries are built and must run; 0 (a build without
+#   SLURRY_BENCH, as the sanitizers' is): their lines are left to the build that has them.
 set -uo pipefail
 root=${1:?source dir}
 bin=${2:?build/bin dir}
+bench=${3:-1}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp -r "$root/scripts" "$root/scenes" "$root/bench" "$work/"
@@ -34,7 +38,11 @@ fi
 exec "\$real" "\$@" "\${quick[@]}"
 EOF
 chmod +x "$work/build/bin/slurry"
-for b in bench_parallel bench_poisson; do ln -s "$bin/$b" "$work/build/bin/$b"; done
+for b in bench_parallel bench_poisson; do
+  if [ -x "$bin/$b" ]; then ln -s "$bin/$b" "$work/build/bin/$b"
+  elif [ "$bench" = 1 ]; then echo "docs: $bin/$b is not built"; exit 1
+  fi
+done
 fail=0
 ran=0
 
@@ -67,6 +75,8 @@ run_block() {
         local sh
         sh=$(grep -oE 'bench/[a-z_]+\.sh' <<<"$line" | head -1)
         echo "test -x '$sh' && bash -n '$sh' && echo 'docs: $sh exists and parses (not run: minutes to hours, peers)'"
+      elif [[ $line =~ ^build/bin/bench_ && $bench != 1 ]]; then
+        echo "echo 'docs: ${cmd%% *} not built here (no SLURRY_BENCH): the Release build runs it'"
       elif [[ $line =~ ^build/bin/bench_poisson ]]; then
         echo "build/bin/bench_poisson --dim 2 --n 64 --coef jump6 --solver mgpcg > /dev/null"
       elif [[ $line =~ ^build/bin/bench_parallel ]]; then
