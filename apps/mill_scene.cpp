@@ -68,6 +68,10 @@ Schema mill_schema() {
             "not in the seed's equations). Without it dilute beads sheared at the disks' rims heat without bound on fine grids");
   s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
            "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
+  s.choice("mill.granular_heating", "faces", {"faces", "cells"},
+           "the beads' viscous heating: faces (the kinetic energy their stresses take, face by face as their momentum loses it) "
+           "or cells (2 eta kappa:kappa of the cell-centred strain rate, as the granular scenes have it: it misses a part of "
+           "the loss at the disks' rims, and the energy balance stays open by it)");
   s.real("mill.solver_tol", 1e-9, "1", "relative residual of the multigrid solves").range(1e-15, 1e-3);
   return s;
 }
@@ -201,6 +205,7 @@ class MillModel final : public Model {
     b.pressure = scene.get_string("mill.granular_pressure") == "explicit" ? GranularPressure::explicit_update : GranularPressure::semi_implicit;
     b.rho_floor = scene.get_real("mill.empty_fraction") * rho_cp;
     b.T_floor = scene.get_real("mill.T_floor");
+    b.heating = scene.get_string("mill.granular_heating") == "cells" ? GranularHeating::cell_strain : GranularHeating::momentum_faces;
     b.advanced_inflow = true;  // a force balanced by drag needs it (solvers/granular_stepper.hpp)
     b.solver.pcg = true;
     b.solver.tol = scene.get_real("mill.solver_tol");

@@ -79,6 +79,13 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
   if (!(m.T_o >= 0) || !(m.eta0 > 0) || !(m.zeta0 >= 0) || !(m.lambda0 > 0) || !(m.eps0 >= 0))
     throw std::invalid_argument("granular: need T_o >= 0, eta0 > 0, zeta0 >= 0, lambda0 > 0, eps0 >= 0");
   if (!(opt_.rho_floor > 0) || !(opt_.T_floor > 0)) throw std::invalid_argument("granular: the floors must be positive");
+  if (opt_.heating == GranularHeating::momentum_faces) {
+    bool coulomb = false;
+    for (bool c : opt_.coulomb) coulomb = coulomb || c;
+    if (coulomb || opt_.outlet_hi > opt_.outlet_lo)
+      throw std::invalid_argument("granular: the heating from the momentum's faces takes its walls through ghosts, which a Coulomb wall or "
+                                  "an outlet does not have (use the cell-centred strain rate there)");
+  }
   if (opt_.swirl && !g.axisymmetric()) throw std::invalid_argument("granular: the swirl needs an axisymmetric grid");
   if (g.ghost < 1) throw std::invalid_argument("granular: the grid needs a ghost layer");
   for (int f = 0; f < 2 * g.dim; ++f) {
@@ -811,6 +818,8 @@ void GranularStepper::temperature(double dt) {
   const int nc = nc_;
   const double floor = opt_.rho_floor, Tf = opt_.T_floor;
   const bool implicit = opt_.dissipation == GranularDissipation::implicit_exponential;
+  const bool faces_heat = opt_.heating == GranularHeating::momentum_faces;
+  const viscous::FaceMu mu{cv(field("eta_x")), cv(field("eta_y")), g.dim == 3 ? cv(field("eta_z")) : ConstView{}};
   // An extra decay rate of T [1/s] a coupled model supplies (a liquid damping the fluctuations),
   // or none.
   const bool damped = !temperature_sink_.empty();
@@ -861,11 +870,29 @@ void GranularStepper::temperature(double dt) {
     }
     const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / V;
     const double p = P(i, j, k);
+    // momentum_faces: the eta |grad v|^2 part of 2 eta kappa:kappa (the hoop terms u^2 / r^2 are
+    // the same in both) replaced by the faces' share of the viscous operator's dissipation.
+    double lap_fix = 0.0;
+    if (faces_heat) {
+      double central = 0.0, faces = 0.0;
+      for (int c = 0; c < nc; ++c)
+        for (int d = 0; d < g.dim; ++d) central += gr[c][d] * gr[c][d];
+      for (int d = 0; d < g.dim; ++d) {
+        const int di = d == 0, dj = d == 1, dk = d == 2;
+        const double klo = 0.5 * g.face_area(d, i, j, k) * mu[d](i, j, k) / g.h[d];
+        const double khi = 0.5 * g.face_area(d, i + di, j + dj, k + dk) * mu[d](i + di, j + dj, k + dk) / g.h[d];
+        for (int c = 0; c < nc; ++c) {
+          const double dl = vel[c](i, j, k) - vel[c](i - di, j - dj, k - dk), dh = vel[c](i + di, j + dj, k + dk) - vel[c](i, j, k);
+          faces += klo * dl * dl + khi * dh * dh;
+        }
+      }
+      lap_fix = faces / V - eta(i, j, k) * central;
+    }
     // A partly empty cell moves with the inertia rho_floor > rho (predictor, pressure): the
     // kinetic energy its stresses take is rho / rho_floor of what the full rates say, and so is
     // the heat (without the factor the dust above a bed gained energy from nothing).
     const double fill = std::min(1.0, rc / floor);
-    const double heat = fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0));
+    const double heat = std::max(0.0, fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + lap_fix + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0)));
     const double expansion = div > 0 ? fill * (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s], scaled as the heat
     const double eps_n = granular::transport(m, rho(i, j, k), t).eps;
     if (implicit) {

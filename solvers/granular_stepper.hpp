@@ -75,6 +75,14 @@ namespace slurry {
 
 enum class GranularPressure { semi_implicit, explicit_update };
 enum class GranularDissipation { implicit_exponential, explicit_update };
+// The viscous heating of the temperature balance: 2 eta kappa:kappa of the cell-centred strain
+// rate (cell_strain), or with its eta |grad v|^2 part taken face by face as the momentum's
+// viscous operator dissipates it (momentum_faces: half of eta_f A / h |v_nb - v|^2 from each
+// face of the cell, the walls' half-cell coupling through their ghosts), so that the kinetic
+// energy the stresses take from the beads is the heat they gain. Where the velocity jumps at a
+// wall within a cell the central differences see half the jump: in the mill they heated 16 %
+// less than the momentum lost (docs/mill.md).
+enum class GranularHeating { cell_strain, momentum_faces };
 
 struct GranularOptions {
   std::string prefix;                          // field names: prefix + rho, u, v, w, T, P, ...
@@ -83,6 +91,7 @@ struct GranularOptions {
   bool swirl = false;                          // axisymmetric: carry u_theta ("w")
   GranularPressure pressure = GranularPressure::semi_implicit;
   GranularDissipation dissipation = GranularDissipation::implicit_exponential;
+  GranularHeating heating = GranularHeating::cell_strain;  // momentum_faces: no Coulomb walls, no outlet
   double rho_floor = 80.0;                     // [kg/m^3] (the scene: 5 % of rho_cp)
   double T_floor = 1e-6;                       // [m^2/s^2]
   std::array<bool, 6> coulomb{};               // no_slip faces with Coulomb friction

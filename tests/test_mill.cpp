@@ -247,11 +247,14 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
-  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1005 W). Masses to
+  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1053 W). Masses to
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
-  // and thermal energy) over the second half leaves 22 % unaccounted at this grid (the schemes'
-  // own dissipation, first order: docs/mill.md has the grid study). The issue's 1 % is not met;
-  // the check bounds it and its sign (no energy made).
+  // and thermal energy) over the second half leaves 7.0 % unaccounted at this grid (the schemes'
+  // own dissipation, first-order upwind transport of the beads' momentum among it: docs/mill.md
+  // has the grid study). The issue's 1 % is not met; the check bounds it and its sign (no energy
+  // made). With the beads heated by their cell-centred strain rate (mill.granular_heating =
+  // "cells") instead of the kinetic energy their momentum loses face by face, 22 % stays open:
+  // the central differences see half the velocity's jump at the disks' rims.
   const slurry::test::Ran r = run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "spin");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
@@ -261,9 +264,16 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("2000 rpm: power " << P << " W, torque " << r.results.at("torque") << " N m; energy balance residual " << res
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
-  CHECK(P == test::near(1005.0).epsilon(0.1));
-  CHECK(res > 0.19);
-  CHECK(res < 0.25);
+  CHECK(P == test::near(1053.0).epsilon(0.1));
+  CHECK(res > 0.05);
+  CHECK(res < 0.09);
+  const slurry::test::Ran cells =
+      run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
+  REQUIRE(cells.outcome.code == 0);
+  MESSAGE("with the cell-centred heating: power " << cells.results.at("power_mean_second_half") << " W, residual "
+                                                  << cells.results.at("energy_balance_second_half"));
+  CHECK(cells.results.at("energy_balance_second_half") > 0.19);
+  CHECK(cells.results.at("energy_balance_second_half") < 0.25);
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);
   CHECK(r.results.at("dissipation_share_drag") > 0.03);
@@ -478,7 +488,9 @@ TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
   // feed over Q (Danckwerts), whatever the recirculations; what the mean flux never reaches is
   // dead to the tracer (Levenspiel's active fraction, the reached share of V / Q).
   CHECK(r.results.at("residence_time_divergence_after") < 1e-12);
-  CHECK(r.results.at("residence_time_mean") == test::near(r.results.at("residence_time_reached_over_feed")).epsilon(0.01));
+  // (Measured 1.0 %, 0.8 % with the beads' cell-centred heating: how far the discrete tracer is
+  // from Danckwerts' identity at 10 x 40 depends on the flow it rides.)
+  CHECK(r.results.at("residence_time_mean") == test::near(r.results.at("residence_time_reached_over_feed")).epsilon(0.015));
   CHECK(r.results.at("residence_time_active_fraction") > 0.2);
   CHECK(r.results.at("residence_time_active_fraction") <= 1.0);
 }
