@@ -66,6 +66,10 @@ Schema mill_schema() {
   s.boolean("mill.fluctuation_damping", false,
             "the liquid damps the beads' fluctuations: a sink -2 beta T in the temperature equation (Gidaspow's -3 beta Theta; "
             "not in the seed's equations). Without it dilute beads sheared at the disks' rims heat without bound on fine grids");
+  s.boolean("mill.buoyancy", false,
+            "the beads feel the fluid's pressure gradient, -phi_b grad p (the buoyancy of a volume-averaged two-fluid model; "
+            "not in the seed's equations): a bed in the suspension weighs (rho_bead - rho_f) phi_b g. The fluid feels no "
+            "reaction; the energy balance books the work as a source");
   s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
            "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
   s.choice("mill.granular_heating", "faces", {"faces", "cells"},
@@ -236,6 +240,7 @@ class MillModel final : public Model {
     m.bead_diameter = d_;
     m.implicit = scene.get_string("mill.drag_scheme") == "implicit";
     m.fluctuation_damping = scene.get_bool("mill.fluctuation_damping");
+    m.buoyancy = scene.get_bool("mill.buoyancy");
     cfl_ = scene.get_real("time.cfl");
     dt_fixed_ = scene.get_real("time.dt");
     scene.throw_if_errors();
@@ -311,7 +316,8 @@ class MillModel final : public Model {
   std::map<std::string, double> checkpoint_reals() const override {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
             {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
-            {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_}};
+            {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
+            {"buoyancy_work", buoyancy_work_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -329,6 +335,7 @@ class MillModel final : public Model {
     get("suspension_in", suspension_in_);
     get("suspension_out", suspension_out_);
     get("window_time", window_time_);
+    get("buoyancy_work", buoyancy_work_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -386,6 +393,7 @@ class MillModel final : public Model {
     diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
     diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
     energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
+    buoyancy_work_ += 0.5 * (last_.buoyancy + now.buoyancy) * dt_;
     if (const VofAdvection* vof = fluid_->vof()) {
       // What the step's VOF moved through the open faces, as suspension and air.
       const auto& liquid = vof->boundary_liquid();
@@ -432,9 +440,10 @@ class MillModel final : public Model {
     const double span = last.t - mid.t;
     if (span > 0) {
       const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);
-      const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out;
+      const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work;
       r.push_back({"power_mean_second_half", W / span, "W"});
-      r.push_back({"energy_balance_second_half", W != 0 ? (W - D - dE - F) / W : 0.0, "1"});
+      r.push_back({"energy_balance_second_half", W != 0 ? (W + B - D - dE - F) / W : 0.0, "1"});
+      if (mill_->options().buoyancy) r.push_back({"buoyancy_work_second_half", W != 0 ? B / W : 0.0, "1"});
       r.push_back({"energy_outflow_second_half", W != 0 ? F / W : 0.0, "1"});
       r.push_back({"dissipation_share_fluid", D > 0 ? (last.diss_f - mid.diss_f) / D : 0.0, "1"});
       r.push_back({"dissipation_share_granular", D > 0 ? (last.diss_g - mid.diss_g) / D : 0.0, "1"});
@@ -443,7 +452,8 @@ class MillModel final : public Model {
     r.push_back({"work", last.work, "J"});
     r.push_back({"energy_change", last.energy - energy0_, "J"});
     r.push_back({"dissipated", last.diss_f + last.diss_g + last.diss_d, "J"});
-    r.push_back({"energy_balance", last.work != 0 ? (last.work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_) - last.energy_out) / last.work : 0.0, "1"});
+    if (mill_->options().buoyancy) r.push_back({"buoyancy_work", last.buoyancy_work, "J"});
+    r.push_back({"energy_balance", last.work != 0 ? (last.work + last.buoyancy_work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_) - last.energy_out) / last.work : 0.0, "1"});
     r.push_back({"throughput", inflow_volume_rate_ * fluid_->options().rho * 3600.0, "kg/h"});
     r.push_back({"mass_in", last.mass_in, "kg"});
     r.push_back({"mass_out", last.mass_out, "kg"});
@@ -482,12 +492,14 @@ class MillModel final : public Model {
  private:
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0, damp = 0;
+    double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
   static constexpr int columns = 27;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
+    double buoyancy_work;  // not a column of mill.csv
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -533,12 +545,14 @@ class MillModel final : public Model {
     const int js = std::min(int(s), n - 1);
     rho[std::size_t(js)] = (s - js) * m.rho_co;
     const double floor = beads_->options().rho_floor, h = grid_.h[1], T = T0_;
+    // With buoyancy the suspension at rest carries (rho_f / rho_bead) of the beads' weight.
+    const double g = mill_->options().buoyancy ? g_ * (1.0 - fluid_->options().rho / mill_->options().bead_density) : g_;
     for (int j = js - 1; j >= 0; --j) {
       const double above = rho[std::size_t(j + 1)], P_above = granular::pressure(m, above, T);
       double lo = 0.0, hi = m.rho_cp * (1.0 - 1e-12);
       for (int it = 0; it < 200; ++it) {
         const double mid = 0.5 * (lo + hi);
-        const double need = P_above + g_ * h * std::max(0.5 * (mid + above), floor);
+        const double need = P_above + g * h * std::max(0.5 * (mid + above), floor);
         (granular::pressure(m, mid, T) > need ? hi : lo) = mid;
       }
       rho[std::size_t(j)] = 0.5 * (lo + hi);
@@ -734,6 +748,16 @@ class MillModel final : public Model {
                                  const double rb = rho(i, j, k), t = T(i, j, k);
                                  return rb > 0 ? 1.5 * rb * granular::transport(m, rb, t).eps * t * gg.cell_volume(i, j, k) : 0.0;
                                });
+    if (mill_->options().buoyancy) {
+      // The beads' momentum gains rho_b a on each face; per cell the mean of its two faces.
+      const ConstView ax = store_["m_buoyancy_x"].view(), ay = store_["m_buoyancy_y"].view();
+      const ConstView vx = store_["b_u"].view(), vy = store_["b_v"].view();
+      out.buoyancy = parallel_reduce("mill_buoyancy_power", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                                     [=](int i, int j, int k) {
+                                       const double a0 = 0.5 * (ax(i, j, k) + ax(i + 1, j, k)), a1 = 0.5 * (ay(i, j, k) + ay(i, j + 1, k));
+                                       return rho(i, j, k) * (vx(i, j, k) * a0 + vy(i, j, k) * a1) * gg.cell_volume(i, j, k);
+                                     });
+    }
     out.damp = parallel_reduce("mill_fluctuation_damping", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
                                [=](int i, int j, int k) { return 1.5 * rho(i, j, k) * damping(i, j, k) * T(i, j, k) * gg.cell_volume(i, j, k); });
     return out;
@@ -922,7 +946,8 @@ class MillModel final : public Model {
     const auto sc = screen_density();
     return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, q.gran,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
-            e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second};
+            e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
+            buoyancy_work_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
@@ -972,6 +997,7 @@ class MillModel final : public Model {
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
+  double buoyancy_work_ = 0;  // [J]
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   bool rtd_ = false;
   double window_ = 0, window_time_ = 0;  // the residence-time window's start and length so far [s]

@@ -252,6 +252,8 @@ void GranularStepper::momentum_forces() {
     const int n = g.n[d];
     const double gd = opt_.gravity[std::size_t(d)], h = g.h[d];
     const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+    const bool extra = !face_acceleration_.empty();
+    const ConstView xa = extra ? cv(face_acceleration_[std::size_t(d)]) : ConstView{};
     parallel_for("granular_cell_acc", cell_box(g.n), [=](int i, int j, int k) {
       const int c[3] = {i, j, k};
       // The faces' accelerations weighted by their masses: a bed whose faces balance stays at
@@ -271,7 +273,7 @@ void GranularStepper::momentum_forces() {
         const int li = side ? i : i - di, lj = side ? j : j - dj, lk = side ? k : k - dk;  // the face's low cell
         if (masks && (m(li, lj, lk) < 0.5 || m(li + di, lj + dj, lk + dk) < 0.5)) continue;  // a solid's wall
         const double rf = std::max(0.5 * (rho(li, lj, lk) + rho(li + di, lj + dj, lk + dk)), floor);
-        sum += rf * gd - (Pf(li + di, lj + dj, lk + dk) - Pf(li, lj, lk)) / h;
+        sum += rf * (gd + (extra ? xa(li + di, lj + dj, lk + dk) : 0.0)) - (Pf(li + di, lj + dj, lk + dk) - Pf(li, lj, lk)) / h;
         mass += rf;
       }
       acc(i, j, k) = mass > 0 ? sum / mass : 0.0;
@@ -575,6 +577,8 @@ void GranularStepper::face_velocities(double dt) {
     const bool periodic = bc_.periodic(d);
     const int n = g.n[d];
     const double gd = opt_.gravity[std::size_t(d)], h = g.h[d];
+    const bool extra = !face_acceleration_.empty();
+    const ConstView xa = extra ? cv(face_acceleration_[std::size_t(d)]) : ConstView{};
     parallel_for("granular_face_velocity", face_box(g.n, d), [=](int i, int j, int k) {
       const int f = d == 0 ? i : d == 1 ? j : k;
       if (d == 1 && f == 0 && i >= olo && i < ohi) {
@@ -588,7 +592,7 @@ void GranularStepper::face_velocities(double dt) {
         return;
       }
       const double rf = std::max(0.5 * (rho(i - di, j - dj, k - dk) + rho(i, j, k)), floor);
-      const double af = gd - (P(i, j, k) - P(i - di, j - dj, k - dk)) / (h * rf);
+      const double af = gd + (extra ? xa(i, j, k) : 0.0) - (P(i, j, k) - P(i - di, j - dj, k - dk)) / (h * rf);
       U(i, j, k) = 0.5 * (vs(i - di, j - dj, k - dk) + vs(i, j, k)) - dt * 0.5 * (acc(i - di, j - dj, k - dk) + acc(i, j, k)) + dt * af;
     });
   }

@@ -151,6 +151,11 @@ class GranularStepper {
   // exponential): d(rho T)/dt gains -rho k T. The caller owns and fills it before each step
   // (the mill: the liquid's damping of the beads' fluctuations). "": none.
   void set_temperature_sink(const std::string& cell_field) { temperature_sink_ = cell_field; }
+  // Face fields [m/s^2], one per direction, of an extra acceleration of the grains on each
+  // interior face, added to gravity wherever gravity acts (the cells' accelerations and the face
+  // velocities): the mill's buoyancy -grad p / rho_bead. The caller owns and fills them before
+  // each step. Empty: none.
+  void set_face_acceleration(const std::vector<std::string>& face_fields) { face_acceleration_ = face_fields; }
   void commit();
   // "" when the candidate is physical, else what is wrong and where (rho at or above rho_cp,
   // rho < 0, T < 0), in words.
@@ -202,6 +207,7 @@ class GranularStepper {
   double closing_ = 0;      // the largest fraction of its gap to rho_cp a cell closed this pass
   bool has_solid_ = false, spinning_ = false;
   std::string temperature_sink_;
+  std::vector<std::string> face_acceleration_;
 };
 
 }  // namespace slurry

@@ -40,6 +40,13 @@ MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepp
   for (double& v : s_[field("gamma_f")].storage()) v = 1.0;
   if (opt_.implicit) fluid_.set_projection_factor(factor_, field("gamma_f"));
   if (opt_.fluctuation_damping) beads_.set_temperature_sink(field("T_damping"));
+  if (opt_.buoyancy) {
+    for (int d = 0; d < g.dim; ++d) {
+      buoyancy_.push_back(field("buoyancy_") + xyz[d]);
+      s_.add(buoyancy_.back(), "m/s^2");
+    }
+    beads_.set_face_acceleration(buoyancy_);
+  }
   fluid_.set_stage_hook([this](const std::vector<std::string>& predicted, double dt, bool last) { exchange(predicted, dt, last); });
 }
 
@@ -146,7 +153,41 @@ void MillStepper::drag_coefficients(double dt) {
   }
 }
 
-void MillStepper::update_fields() { drag_coefficients(1.0); }
+void MillStepper::update_fields() {
+  drag_coefficients(1.0);
+  buoyancy();
+}
+
+// -grad p / rho_bead on every face between two open cells (p the fluid's state pressure); 0 on
+// walls and solids' faces, where the beads' face velocity is 0 anyway.
+void MillStepper::buoyancy() {
+  if (!opt_.buoyancy) return;
+  const Grid g = s_.grid();
+  const ConstView p = s_[fluid_.field("p")].cview();
+  const ConstView open = s_.has(fluid_.field("fluid")) ? s_[fluid_.field("fluid")].cview() : ConstView{};
+  const bool masks = open.p != nullptr;
+  const double rho_bead = opt_.bead_density;
+  for (int d = 0; d < g.dim; ++d) {
+    const int di = d == 0, dj = d == 1, dk = d == 2, n = g.n[d];
+    const double h = g.h[d];
+    const bool periodic = bc_.periodic(d);
+    const View a = s_[buoyancy_[std::size_t(d)]].view();
+    parallel_for("mill_buoyancy", face_box(g.n, d), [=](int i, int j, int k) {
+      const int f = d == 0 ? i : d == 1 ? j : k;
+      int lo[3] = {i - di, j - dj, k - dk}, hi[3] = {i, j, k};
+      if (periodic) {  // across the seam the far cell
+        if (lo[d] < 0) lo[d] = n - 1;
+        if (hi[d] >= n) hi[d] = 0;
+      }
+      if ((!periodic && (f == 0 || f == n)) ||
+          (masks && (open(lo[0], lo[1], lo[2]) < 0.5 || open(hi[0], hi[1], hi[2]) < 0.5))) {
+        a(i, j, k) = 0.0;
+        return;
+      }
+      a(i, j, k) = -(p(hi[0], hi[1], hi[2]) - p(lo[0], lo[1], lo[2])) / (h * rho_bead);
+    });
+  }
+}
 
 // The drag pair after a fluid predictor (the stage hook): the fluid's predicted velocity in
 // `predicted` is replaced by the coupled one; after the final stage the beads' predicted
@@ -241,6 +282,7 @@ SolveStats MillStepper::step(double dt) {
   const profile::Scope scope("mill: step");
   const Grid g = s_.grid();
   drag_coefficients(dt);
+  buoyancy();
   beads_.predict_momentum(dt);
   for (int c = 0; c < nc_; ++c) {
     const ConstView a = s_[beads_.predicted()[std::size_t(c)]].cview();

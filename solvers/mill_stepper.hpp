@@ -54,6 +54,12 @@ struct MillCouplingOptions {
   // the seed's equations (off by default). Without it dilute beads sheared at a disk's rim heat
   // without bound (T ~ gamma^2 / rho^3): docs/mill.md.
   bool fluctuation_damping = false;
+  // The buoyancy of a volume-averaged two-fluid model, -phi_b grad p on the beads (p the fluid's
+  // pressure of the step's start, on each face), i.e. the acceleration -grad p / rho_bead
+  // wherever there are beads: a bed in a liquid at rest then weighs (rho_bead - rho_f) phi_b g.
+  // Not in the seed's equations (off by default). The fluid feels no reaction (its equation is
+  // the seed's, not volume-averaged): the energy balance books the work as a source.
+  bool buoyancy = false;
 };
 
 class MillStepper {
@@ -80,11 +86,14 @@ class MillStepper {
   // The energy the drag dissipated over the last step [J] (its exact path, drag::dissipated;
   // explicit: beta |u - v|^2 dt of the state).
   double last_drag_dissipation() const { return dissipated_; }
+  // With buoyancy: the face fields of its acceleration [m/s^2] per direction (else empty).
+  const std::vector<std::string>& buoyancy_fields() const { return buoyancy_; }
   // The density of the fluid [kg/m^3] and its viscosity [Pa s] in a cell.
   double fluid_density(int i, int j, int k) const;
 
  private:
   void drag_coefficients(double dt);
+  void buoyancy();
   void exchange(const std::vector<std::string>& predicted, double dt, bool last);
   void share_projection();
   void cells_from_faces();
@@ -95,7 +104,7 @@ class MillStepper {
   GranularStepper& beads_;
   MillCouplingOptions opt_;
   int nc_ = 2;
-  std::vector<std::string> vpred_, upre_, factor_;
+  std::vector<std::string> vpred_, upre_, factor_, buoyancy_;
   double dissipated_ = 0.0;
   double explicit_bound_ = 0.0;  // max over cells of beta dt (1/rho_b + 1/rho_f) of the last step
   int bound_cell_[3] = {0, 0, 0};

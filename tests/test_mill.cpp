@@ -32,7 +32,7 @@ struct Box {
   std::unique_ptr<GranularStepper> beads;
   std::unique_ptr<MillStepper> mill;
   Box(std::array<int, 3> n, std::array<double, 3> hi, const BoundarySet& fbc, const BoundarySet& bbc, double g, bool implicit,
-      bool damping = false)
+      bool damping = false, bool buoyancy = false)
       : grid(Grid::make(Geometry::cartesian2, n, {0, 0, 0}, hi, 2)), store(grid), fluid_bc(fbc), bead_bc(bbc) {
     NsOptions f;
     f.prefix = "f_";
@@ -56,6 +56,7 @@ struct Box {
     MillCouplingOptions m;
     m.implicit = implicit;
     m.fluctuation_damping = damping;
+    m.buoyancy = buoyancy;
     mill = std::make_unique<MillStepper>(store, fluid_bc, *fluid, *beads, m);
   }
   void fill(double rho_b, double u, double v) {
@@ -168,15 +169,17 @@ BoundarySet column() {
 
 // The terminal velocity of the seed's equations as printed: the beads' weight rho_b g carried by
 // the drag beta(phi_b, v) v (no buoyancy on the beads), by bisection on the law itself.
-double terminal_velocity(double phi_b, double g) {
+// The speed whose drag beta(v) v carries `weight` [N/m^3].
+double drag_carrying(double phi_b, double weight) {
   double lo = 0.0, hi = 10.0;
   for (int it = 0; it < 200; ++it) {
     const double v = 0.5 * (lo + hi);
     const double drag = bead_drag::beta(bead_drag::Law::gidaspow, phi_b, 1700.0, 0.02, 0.8e-3, v) * v;
-    (drag > phi_b * 6000.0 * g ? hi : lo) = v;
+    (drag > weight ? hi : lo) = v;
   }
   return 0.5 * (lo + hi);
 }
+double terminal_velocity(double phi_b, double g) { return drag_carrying(phi_b, phi_b * 6000.0 * g); }
 
 }  // namespace
 
@@ -217,6 +220,34 @@ TEST_CASE("mill.beads_settle_at_the_drag_laws_terminal_velocity_dilute_and_dense
   }
 }
 
+TEST_CASE("mill.buoyancy_lightens_the_settling_beads_by_the_liquid_they_displace") {
+  // With MillCouplingOptions::buoyancy the beads feel -phi_b grad p. In the closed column the
+  // liquid stays at rest, so its pressure carries its own weight and the drag's reaction,
+  // dp/dz = -rho_f g - beta V, and the beads' balance 0 = -rho_b g - phi_b dp/dz + beta V gives
+  // beta V = phi_b (rho_bead - rho_f) g / (1 + phi_b): the buoyant weight, less the share of the
+  // drag the pressure hands back to the beads (the seed's fluid is not volume-averaged; with the
+  // displaced volume too the factor would be 1 - phi_b). Without buoyancy the drag carries all
+  // of rho_b g (the test above).
+  const double g = 9.81;
+  for (double phi : {0.05, 0.3}) {
+    Box box({4, 40, 1}, {0.01, 0.1, 0}, column(), column(), g, true, false, true);
+    box.fill(phi * 6000.0, 0.0, 0.0);
+    double t = 0.0, v_early = 0.0;
+    std::string limit;
+    while (t < 0.034 - 1e-12) {
+      const double dt = std::min({box.mill->stable_dt(0.5, limit), 2e-3, 0.034 - t});
+      box.step(dt);
+      t += dt;
+    }
+    v_early = box.store["b_v"].view()(1, 20);
+    const double vt = drag_carrying(phi, phi * (6000.0 - 1700.0) * g / (1.0 + phi));
+    MESSAGE("phi_b " << phi << " with buoyancy: beads fall at " << -v_early << " m/s at t = 0.034 s, expected " << vt
+                     << " (without buoyancy " << terminal_velocity(phi, g) << ")");
+    CHECK(-v_early == test::near(vt).epsilon(3e-3));  // measured 0.24 % (dilute, still relaxing) and 1e-7
+    CHECK(-v_early < 0.8 * terminal_velocity(phi, g));  // the buoyancy is felt: measured 0.72 and 0.56 of it
+  }
+}
+
 // ---- The mill scene (scenes/mill.toml at its quick 25 x 100 grid) ----
 
 #include "scene_helpers.hpp"
@@ -231,19 +262,24 @@ slurry::test::Ran run_mill(const std::vector<std::string>& sets, const std::stri
 
 TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
   // The rotor at rest: the computed settled bed and the hydrostatic suspension and air stay put
-  // for 0.2 s. The bed holds the beads' mass the scene asked for.
-  const slurry::test::Ran r = run_mill({"mill.rpm=0", "mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "rest");
+  // for 0.2 s. The bed holds the beads' mass the scene asked for. With mill.buoyancy the bed is
+  // settled under its buoyant weight (rho_bead - rho_f) phi_b g and stays put as well.
+  for (const char* buoyancy : {"false", "true"}) {
+  CAPTURE(buoyancy);
+  const slurry::test::Ran r = run_mill({"mill.rpm=0", "mill.throughput=0", "time.t_end=0.2", "output.interval=0",
+                                        std::string("mill.buoyancy=") + buoyancy}, std::string("rest_") + buoyancy);
   REQUIRE(r.outcome.code == 0);
   CHECK(r.results.at("bead_mass") == test::near(0.7 * 3480.0 * r.results.at("open_volume")).epsilon(1e-9));
   const double M = r.results.at("bead_mass"), gH = 9.81 * 0.2;
   MESSAGE("at rest after 0.2 s: bead speed " << r.results.at("bead_speed_max") << " m/s, fluid " << r.results.at("fluid_speed_max")
                                              << " m/s; kinetic energy " << r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid")
                                              << " J against M g H = " << M * gH << " J");
-  // Spurious velocities (measured 8.6e-4 and 1.2e-4 m/s: the bed's partly filled surface cells,
-  // docs/mill.md) against sqrt(g H) = 1.4 m/s.
+  // Spurious velocities (measured 8.6e-4 and 1.2e-4 m/s, with buoyancy 8.6e-4 and 1.9e-4: the
+  // bed's partly filled surface cells, docs/mill.md) against sqrt(g H) = 1.4 m/s.
   CHECK(r.results.at("bead_speed_max") < 1e-3 * std::sqrt(gH));
   CHECK(r.results.at("fluid_speed_max") < 2e-4 * std::sqrt(gH));
   CHECK(r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid") < 1e-8 * M * gH);
+  }
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
