@@ -348,6 +348,11 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
   }
   try {
     return run(loaded, opt, checkpoint ? &*checkpoint : nullptr);
+  } catch (const SceneError& e) {
+    // A problem of the scene only its set-up can see (the mill's settled bed above the liquid).
+    std::string what;
+    for (const auto& p : e.problems()) what += (what.empty() ? "" : "; ") + p;
+    return {exit_invalid, 0, 0.0, "invalid scene: " + what};
   } catch (const std::runtime_error& e) {
     // A file that could not be written (a full disk, a read-only folder): the files already in
     // the folder are complete, the temporary is gone, and the message names the file.

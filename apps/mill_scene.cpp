@@ -495,11 +495,11 @@ class MillModel final : public Model {
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
-  static constexpr int columns = 27;
+  static constexpr int columns = 28;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
-    double buoyancy_work;  // not a column of mill.csv
+    double buoyancy_work;
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -584,6 +584,12 @@ class MillModel final : public Model {
       const double mid = 0.5 * (lo + hi);
       (mass(mid) > target ? hi : lo) = mid;
     }
+    const double top = 0.5 * (lo + hi) * grid_.h[1];
+    // The buoyant weight holds under the suspension only.
+    if (mill_->options().buoyancy && top > level_)
+      throw SceneError({"mill.buoyancy: the settled beads (top " + std::to_string(top) +
+                        " m) would stand above mill.suspension_level, where the buoyancy of the settled start does not hold "
+                        "(a lower mill.bead_filling or a higher mill.suspension_level)"});
     const auto rho = settled_rows(0.5 * (lo + hi));
     const View rb = store_["b_rho"].view(), T = store_["b_T"].view();
     for (int j = 0; j < grid_.n[1]; ++j)
@@ -953,7 +959,7 @@ class MillModel final : public Model {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean\n";
+           "screen_rho_mean,buoyancy_work\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -963,7 +969,8 @@ class MillModel final : public Model {
     for (const Row& r : series_) {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
-                                 r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean};
+                                 r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
+                                 r.buoyancy_work};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -979,7 +986,7 @@ class MillModel final : public Model {
       double v[columns];
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }

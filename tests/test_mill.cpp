@@ -280,6 +280,16 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
   CHECK(r.results.at("fluid_speed_max") < 2e-4 * std::sqrt(gH));
   CHECK(r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid") < 1e-8 * M * gH);
   }
+  // A bed that would stand above the suspension cannot be settled under its buoyant weight: the
+  // run refuses the scene (exit 2) before its first step.
+  LoadedScene high = load_scene_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml",
+                                     {"mill.rpm=0", "mill.bead_filling=0.95", "mill.buoyancy=true", "time.t_end=0.01"});
+  RunOptions opt;
+  opt.out_dir = slurry::test::scratch_dir("mill_rest_high").string();
+  opt.quiet = true;
+  const RunOutcome refused = run_scene(high, opt);
+  CHECK(refused.code == exit_invalid);
+  CHECK(refused.message.find("mill.suspension_level") != std::string::npos);
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
@@ -439,13 +449,14 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
 TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   // 0.02 s in one run, or stopped at an odd step and resumed from its checkpoint: the same state bit for bit, the same mill.csv (rows before the
   // restart read back from the folder) and the same energy balance and booked masses (their
-  // integrals in the checkpoint), with the feed, the screen and the residence time's window sums.
+  // integrals in the checkpoint), with the feed, the screen, the residence time's window sums and
+  // the buoyancy's work (a column of mill.csv: the second half's balance reads it back).
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_restart");
   // The ramp over the first 5 ms: the stop comes after it, where a resumed run gives the phases
   // their solids once more and an uninterrupted one does not.
   const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0.01", "mill.throughput=100", "mill.residence_time=true",
-                                         "mill.ramp_time=0.005", "time.t_end=0.02"};
+                                         "mill.ramp_time=0.005", "time.t_end=0.02", "mill.buoyancy=true"};
   const slurry::test::Ran full = slurry::test::run_file(file, sets, (dir / "full").string());
   REQUIRE(full.outcome.code == exit_ok);
   auto first = sets;
@@ -467,8 +478,10 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   CHECK(std::count(ma.begin(), ma.end(), '\n') > 20);
   CHECK(ma == mb);
   for (const char* k : {"energy_balance", "work", "dissipated", "power", "torque", "mass_in", "mass_out", "suspension_volume_out",
-                        "residence_time_mean", "residence_time_window"})
-    CHECK(full.results.at(k) == rest.results.at(k));
+                        "residence_time_mean", "residence_time_window", "energy_balance_second_half", "buoyancy_work",
+                        "buoyancy_work_second_half"})
+    CHECK_MESSAGE(full.results.at(k) == rest.results.at(k), k);
+  CHECK(full.results.at("buoyancy_work") != 0.0);  // the buoyancy's work is booked (and read back with the rows)
   CHECK(full.results.at("mass_out") > 0.0);
 }
 
