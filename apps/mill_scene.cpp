@@ -400,11 +400,14 @@ class MillModel final : public Model {
       const auto& volume = vof->boundary_volume();
       const double rs = fluid_->options().rho, ra = fluid_->options().rho_air;
       for (int f : {x_hi, y_lo, y_hi}) {
-        const double m = rs * liquid[std::size_t(f)] + ra * (volume[std::size_t(f)] - liquid[std::size_t(f)]);
-        if (f == y_lo) mass_in_ -= m;
-        else mass_out_ += m;
-        if (f != y_lo) suspension_out_ += liquid[std::size_t(f)];
-        else suspension_in_ -= liquid[std::size_t(f)];
+        const double l = liquid[std::size_t(f)], m = rs * l + ra * (volume[std::size_t(f)] - l);
+        if (f == y_lo) {  // the feed: what left through it came in
+          mass_in_ -= m;
+          suspension_in_ -= l;
+        } else {
+          mass_out_ += m;
+          suspension_out_ += l;
+        }
       }
     }
     last_ = now;

@@ -498,21 +498,23 @@ SolveStats NsStepper::project_initial() {
   explicit_part(vel_, e1_, "U_adv_");
   approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0);  // steady inflow: no tendency
   copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
-  save_last_faces();
+  copy_last_faces(true);
   return st;
 }
 
-// Face n of the open upper faces into the last layer of their cell fields (for a checkpoint).
-void NsStepper::save_last_faces() {
+// Face n of the open upper faces into the last layer of their cell fields (for a checkpoint),
+// or (restored) back from it.
+void NsStepper::copy_last_faces(bool to_cells) {
   const Grid g = s_.grid();
   for (const LastFace& l : last_faces_) {
-    const ConstView F = s_[l.face].cview();
-    const View C = s_[l.cells].view();
+    const View F = s_[l.face].view(), C = s_[l.cells].view();
     const int d = l.d, n = g.n[d];
     Box last = cell_box(g.n);
     last.lo[d] = n - 1;
-    parallel_for("ns_save_last_face", last, [=](int i, int j, int k) {
-      C(i, j, k) = F(i + (d == 0), j + (d == 1), k + (d == 2));
+    parallel_for("ns_copy_last_face", last, [=](int i, int j, int k) {
+      double& face = F(i + (d == 0), j + (d == 1), k + (d == 2));
+      if (to_cells) C(i, j, k) = face;
+      else face = C(i, j, k);
     });
   }
 }
@@ -865,21 +867,12 @@ void NsStepper::restored(long steps) {
       U(i, j, k) = U(src[0], src[1], src[2]);
     });
   }
-  for (const LastFace& l : last_faces_) {
-    const View F = s_[l.face].view();
-    const ConstView C = s_[l.cells].cview();
-    const int d = l.d, n = g.n[d];
-    Box last = cell_box(g.n);
-    last.lo[d] = n - 1;
-    parallel_for("ns_restore_last_face", last, [=](int i, int j, int k) {
-      F(i + (d == 0), j + (d == 1), k + (d == 2)) = C(i, j, k);
-    });
-  }
+  copy_last_faces(false);
 }
 
 void NsStepper::commit() {
   for (std::size_t c = 0; c < state_.size(); ++c) s_.swap(state_[c], next_[c]);
-  save_last_faces();
+  copy_last_faces(true);
 }
 
 }  // namespace slurry

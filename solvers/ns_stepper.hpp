@@ -226,7 +226,7 @@ class NsStepper {
                                     double base_scale, const char* gradient, const std::string& potential,
                                     double source_scale, double boundary_scale);
   void set_inflow_faces();
-  void save_last_faces();
+  void copy_last_faces(bool to_cells);
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);
   void bcg_advection(double dt);
