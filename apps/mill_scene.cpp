@@ -12,6 +12,7 @@
 #include "apps/csv_row.hpp"
 #include "core/atomic_file.hpp"
 #include "core/parallel.hpp"
+#include "core/window_rate.hpp"
 #include "kernels/granular_laws.hpp"
 #include "kernels/mixture.hpp"
 #include "kernels/strain_rate.hpp"
@@ -462,6 +463,18 @@ class MillModel final : public Model {
       const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);
       const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work;
       r.push_back({"power_mean_second_half", W / span, "W"});
+      // How steady the power is there: the change between the window's halves and the batch
+      // means' standard error (ten batches), both over the mean (core/window_rate.hpp).
+      std::vector<double> ts, ws;
+      ts.reserve(series_.size());
+      ws.reserve(series_.size());
+      for (const Row& row : series_) {
+        ts.push_back(row.t);
+        ws.push_back(row.work);
+      }
+      const WindowRate steady = window_rate(ts, ws, mid.t, last.t, 10);
+      r.push_back({"power_drift_second_half", steady.drift, "1"});
+      r.push_back({"power_batch_sem_second_half", steady.batch_sem, "1"});
       r.push_back({"energy_balance_second_half", W != 0 ? (W + B - D - dE - F) / W : 0.0, "1"});
       if (mill_->options().buoyancy) r.push_back({"buoyancy_work_second_half", W != 0 ? B / W : 0.0, "1"});
       r.push_back({"energy_outflow_second_half", W != 0 ? F / W : 0.0, "1"});

@@ -32,7 +32,7 @@ struct Box {
   std::unique_ptr<GranularStepper> beads;
   std::unique_ptr<MillStepper> mill;
   Box(std::array<int, 3> n, std::array<double, 3> hi, const BoundarySet& fbc, const BoundarySet& bbc, double g, bool implicit,
-      bool damping = false, bool buoyancy = false)
+      bool damping = false, bool buoyancy = false, GranularPressure pressure = GranularPressure::semi_implicit)
       : grid(Grid::make(Geometry::cartesian2, n, {0, 0, 0}, hi, 2)), store(grid), fluid_bc(fbc), bead_bc(bbc) {
     NsOptions f;
     f.prefix = "f_";
@@ -51,6 +51,7 @@ struct Box {
     b.rho_floor = 0.05 * b.material.rho_cp;
     b.solver.pcg = true;
     b.solver.tol = 1e-12;
+    b.pressure = pressure;
     beads = std::make_unique<GranularStepper>(store, bead_bc, b);
     MillCouplingOptions m;
     m.implicit = implicit;
@@ -328,6 +329,15 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
   CHECK(P == test::near(1035.0).epsilon(0.1));
+  // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
+  // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
+  // -3.9 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
+  // still settling drifts more: with mill.fluctuation_damping -8.3 % at this grid and CFL 0.2
+  // (docs/mill.md, grid study).
+  const double drift = r.results.at("power_drift_second_half");
+  MESSAGE("power drift between the window's halves " << drift << ", batch means' standard error "
+                                                     << r.results.at("power_batch_sem_second_half"));
+  CHECK(std::fabs(drift) < 0.06);
   CHECK(res > 0.03);
   CHECK(res < 0.06);
   if (!SLURRY_SANITIZED) {  // (the repeat with the cell heating: Release only)
@@ -467,6 +477,120 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
 #include <iterator>
 
 #include "core/snapshot.hpp"
+
+// A bead bed on the screen of the bed test below (the beads' wall, the liquid's pressure outlet:
+// the mill's screen), the liquid pushed through it at 1 mm/s: drag and weight compact the beads
+// against the screen. One run of `t_end` at steps of `dt`, or of the stepper's own stable step
+// (CFL 0.5) where that is shorter and `own_limit` is set.
+struct ScreenRun {
+  int steps = 0;
+  double t = 0, dt_min = 1e300, rho_max = 0, mass0 = 0, mass = 0;
+  int row_max = -1;
+  double rho_end = 0;  // the largest density of the last committed state, and its row
+  int row_end = -1;
+  std::string problem, limit;  // what stopped the run; what limited the last step (own_limit)
+};
+
+ScreenRun compact_on_a_screen(GranularPressure scheme, double dt, bool own_limit, double t_end) {
+  const double U = 1e-3, phi0 = 0.4;
+  BoundarySet fbc, bbc;
+  fbc.face[0].type = fbc.face[1].type = bbc.face[0].type = bbc.face[1].type = BcType::periodic;
+  fbc.face[2].type = BcType::outflow;
+  fbc.face[3].type = BcType::inflow;
+  fbc.face[3].velocity = {0.0, -U, 0.0};
+  bbc.face[2].type = bbc.face[3].type = BcType::no_slip;
+  Box box({4, 40, 1}, {0.005, 0.05, 0}, fbc, bbc, 9.81, true, false, false, scheme);
+  auto bead_sum = [&box] {
+    const ConstView r = box.store["b_rho"].view();
+    double m = 0;
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 4; ++i) m += r(i, j);
+    return m;
+  };
+  {
+    const View rb = box.store["b_rho"].view(), T = box.store["b_T"].view(), vf = box.store["f_v"].view();
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 4; ++i) {
+        rb(i, j) = j < 30 ? phi0 * 6000.0 : 0.0;
+        T(i, j) = 1e-6;
+        vf(i, j) = -U;
+      }
+    box.beads->prepare();
+    box.fluid->project_initial();
+  }
+  ScreenRun run;
+  run.mass0 = bead_sum();
+  while (run.t < t_end - 1e-12) {
+    std::string limit;
+    const double own = own_limit ? box.mill->stable_dt(0.5, limit) : dt;
+    const double step = std::min(dt, own);
+    if (own < dt) run.limit = limit;
+    box.mill->step(step);
+    run.problem = box.mill->candidate_problem();
+    if (!run.problem.empty()) break;  // the driver's rule: a broken candidate is never committed
+    box.mill->commit();
+    run.t += step;
+    run.dt_min = std::min(run.dt_min, step);
+    ++run.steps;
+    const ConstView r = box.store["b_rho"].view();
+    run.rho_end = 0;
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 4; ++i) {
+        if (r(i, j) > run.rho_max) {
+          run.rho_max = r(i, j);
+          run.row_max = j;
+        }
+        if (r(i, j) > run.rho_end) {
+          run.rho_end = r(i, j);
+          run.row_end = j;
+        }
+      }
+  }
+  run.mass = bead_sum();
+  return run;
+}
+
+TEST_CASE("mill.explicit_granular_pressure_fails_where_the_screen_compacts_the_beads") {
+  // The issue's compaction at the screen, with the screen's boundary conditions (as in the bed
+  // test: the beads' wall, the liquid's pressure outlet; not the mill's geometry, where the screen
+  // is in the side wall behind a ring of solid cells): 30 mm of beads at a fraction 0.4 pressed
+  // onto it by their weight and the liquid's drag at 1 mm/s. At 1 ms steps the semi-implicit
+  // pressure compacts the bed against the screen to within 1 % of close packing and holds it
+  // there to the end of 1 s (measured 0.9995 rho_cp in the screen's row), every bead kept.
+  const double rho_cp = 3840.0;
+  const ScreenRun semi = compact_on_a_screen(GranularPressure::semi_implicit, 1e-3, false, 1.0);
+  MESSAGE("semi-implicit: " << semi.steps << " steps to t = " << semi.t << " s, rho_max/rho_cp " << semi.rho_max / rho_cp << " in row "
+                            << semi.row_max << ", at the end " << semi.rho_end / rho_cp << " in row " << semi.row_end
+                            << std::string(semi.problem.empty() ? "" : ", stopped: ") << semi.problem);
+  CHECK(semi.problem.empty());
+  CHECK(semi.steps == 1000);
+  CHECK(semi.rho_end > 0.99 * rho_cp);
+  CHECK(semi.row_end == 0);  // the bed is densest on the screen
+  CHECK(std::fabs(semi.mass / semi.mass0 - 1.0) < 1e-13);  // the screen holds every bead
+  // The explicit pressure at the same steps overshoots close packing on the screen once the bed
+  // has compacted (measured at step 66, in row 0) and says so, naming its bound; the candidate is
+  // not committed.
+  const ScreenRun ex = compact_on_a_screen(GranularPressure::explicit_update, 1e-3, false, 1.0);
+  MESSAGE("explicit: " << ex.steps << " steps, stopped at t = " << ex.t << " s: " << ex.problem);
+  CHECK(ex.problem.find("close packing") != std::string::npos);
+  CHECK(ex.problem.find(", 0) at") != std::string::npos);  // in the screen's row
+  CHECK(ex.problem.find("explicit granular pressure needs c dt < h") != std::string::npos);
+  CHECK(ex.steps > 20);
+  CHECK(ex.steps < 200);
+  // At the step its own bounds ask for (here the explicit bulk viscosity's, (zeta + eta) dt <
+  // rho h^2 / (2 dim), binds before c dt < h) it runs and compacts the bed too, at steps 70 times
+  // shorter (measured: shortest 1.4e-5 s against 1e-3 s; 2517 steps for the first 0.1 s, which is
+  // all this run covers, against 100).
+  const ScreenRun ex_own = compact_on_a_screen(GranularPressure::explicit_update, 1e-3, true, 0.1);
+  MESSAGE("explicit at its own limit: " << ex_own.steps << " steps to t = " << ex_own.t << " s, shortest " << ex_own.dt_min
+                                        << " s (" << ex_own.limit << "), rho_max/rho_cp " << ex_own.rho_end / rho_cp << ": "
+                                        << ex_own.problem);
+  CHECK(ex_own.problem.empty());
+  CHECK(ex_own.limit.find("explicit bulk viscosity") != std::string::npos);
+  CHECK(ex_own.dt_min < 1e-3 / 20);
+  CHECK(ex_own.rho_end > 0.98 * rho_cp);
+  CHECK(std::fabs(ex_own.mass / ex_own.mass0 - 1.0) < 1e-13);
+}
 
 TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   // 0.02 s in one run, or stopped at an odd step and resumed from its checkpoint: the same state bit for bit, the same mill.csv (rows before the
