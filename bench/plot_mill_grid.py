@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Chart of bench/mill_grid_study.sh: plot_mill_grid.py OUT_DIR (reads OUT_DIR/mill_grid.csv, writes
+mill_grid.png; prints the observed order of the power from the three finest grids, the Richardson
+estimate and Roache's grid convergence index of the finest grid, safety factor 1.25)."""
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    out = sys.argv[1]
+    rows = [r for r in csv.DictReader(open(os.path.join(out, "mill_grid.csv"))) if r["exit"] == "0" and r["power_W"]]
+    rows.sort(key=lambda r: -float(r["h_mm"]))
+    h = [float(r["h_mm"]) for r in rows]
+    P = [float(r["power_W"]) for r in rows]
+    res = [100 * float(r["energy_balance_residual"]) for r in rows]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    ax[0].plot(h, P, "o-", label="power, mean over 0.1-0.2 s")
+    title = "closed mill, 2000 rpm, CFL 0.2"
+    if len(rows) >= 3:
+        (h1, P1), (h2, P2), (h3, P3) = list(zip(h, P))[-3:]
+        r = h1 / h2
+        ratio = (P2 - P1) / (P3 - P2)
+        if ratio > 0:  # monotone: an order exists
+            p = math.log(ratio) / math.log(r)
+            P_inf = P3 + (P3 - P2) / (r ** p - 1)
+            gci = 1.25 * abs((P3 - P2) / P3) / (r ** p - 1)
+            print(f"observed order {p:.3f}, Richardson estimate {P_inf:.1f} W, GCI of the finest grid {100 * gci:.2f} %")
+            ax[0].axhline(P_inf, ls="--", c="gray", label=f"Richardson estimate {P_inf:.0f} W (order {p:.2f})")
+        else:
+            print(f"not monotone (differences {P2 - P1:+.1f} W, {P3 - P2:+.1f} W): no observed order")
+    ax[0].set_xlabel("h [mm]")
+    ax[0].set_ylabel("shaft power [W]")
+    ax[0].set_xscale("log")
+    ax[0].legend()
+    ax[0].set_title(title)
+    ax[1].plot(h, res, "o-")
+    ax[1].axhline(1.0, ls=":", c="gray", label="the issue's 1 %")
+    ax[1].set_xlabel("h [mm]")
+    ax[1].set_ylabel("energy balance residual over 0.1-0.2 s [%]")
+    ax[1].set_xscale("log")
+    ax[1].legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "mill_grid.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    main()
