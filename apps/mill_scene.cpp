@@ -70,7 +70,7 @@ Schema mill_schema() {
   s.boolean("mill.buoyancy", false,
             "the beads feel the fluid's pressure gradient, -phi_b grad p (the buoyancy of a volume-averaged two-fluid model; "
             "not in the seed's equations): a bed in the suspension weighs (rho_bead - rho_f) phi_b g. The fluid feels no "
-            "reaction; the energy balance books the work as a source, and a run whose buoyancy does more than a tenth of the shaft's "
+            "reaction; the energy balance books the work as a source, and a run whose buoyancy does more than a hundredth of the shaft's "
             "work stops (exit 3: it runs away at 3000 rpm on 25 x 100, docs/mill.md)");
   s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
            "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
@@ -385,15 +385,34 @@ class MillModel final : public Model {
     for (const auto& p : beads_->monitored()) c.push_back(p);
     return c;
   }
+  // The buoyancy's power on the beads [W] with the step's accelerations (the fluid's pressure at
+  // the step's start): the beads' momentum gains rho_b a on each face, per cell the mean of its
+  // two faces. From the committed fields or the candidate's.
+  double buoyancy_power(const char* rho_name, const char* u_name, const char* v_name) const {
+    const Grid g = grid_;
+    const ConstView ax = store_[std::string("m_buoyancy_x")].cview(), ay = store_[std::string("m_buoyancy_y")].cview();
+    const ConstView rho = store_[std::string(rho_name)].cview(), vx = store_[std::string(u_name)].cview(),
+                    vy = store_[std::string(v_name)].cview();
+    return parallel_reduce("mill_buoyancy_power", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
+                           [=](int i, int j, int k) {
+                             const double a0 = 0.5 * (ax(i, j, k) + ax(i + 1, j, k)), a1 = 0.5 * (ay(i, j, k) + ay(i, j + 1, k));
+                             return rho(i, j, k) * (vx(i, j, k) * a0 + vy(i, j, k) * a1) * g.cell_volume(i, j, k);
+                           });
+  }
   std::string candidate_problem() const override {
     std::string problem = mill_->candidate_problem();
-    if (problem.empty() && mill_->options().buoyancy && buoyancy_runs_away(buoyancy_work_, work_, energy0_)) {
+    if (!problem.empty() || !mill_->options().buoyancy) return problem;
+    // The buoyancy's work with the candidate step's share, as commit() would book it (the same
+    // accelerations, the candidate's beads): a runaway is caught before the step that crosses
+    // the threshold is committed, so the last good state is short of it.
+    const double work = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_power("b_rho__next", "b_u__next", "b_v__next")) * dt_;
+    if (buoyancy_runs_away(work, work_, energy0_)) {
       char buf[400];
       std::snprintf(buf, sizeof buf,
-                    "the buoyancy runs away: it has done %.4g J of work on the beads against the shaft's %.4g J (the fluid feels "
-                    "no reaction to -phi_b grad p, so nothing bounds the feedback of the fluid's pressure on the beads; "
+                    "the buoyancy runs away: it would have done %.4g J of work on the beads against the shaft's %.4g J (the fluid "
+                    "feels no reaction to -phi_b grad p, so nothing bounds the feedback of the fluid's pressure on the beads; "
                     "docs/mill.md, known limits)",
-                    buoyancy_work_, work_);
+                    work, work_);
       problem = buf;
     }
     return problem;
@@ -787,16 +806,7 @@ class MillModel final : public Model {
                                  const double rb = rho(i, j, k), t = T(i, j, k);
                                  return rb > 0 ? 1.5 * rb * granular::transport(m, rb, t).eps * t * gg.cell_volume(i, j, k) : 0.0;
                                });
-    if (mill_->options().buoyancy) {
-      // The beads' momentum gains rho_b a on each face; per cell the mean of its two faces.
-      const ConstView ax = store_["m_buoyancy_x"].view(), ay = store_["m_buoyancy_y"].view();
-      const ConstView vx = store_["b_u"].view(), vy = store_["b_v"].view();
-      out.buoyancy = parallel_reduce("mill_buoyancy_power", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
-                                     [=](int i, int j, int k) {
-                                       const double a0 = 0.5 * (ax(i, j, k) + ax(i + 1, j, k)), a1 = 0.5 * (ay(i, j, k) + ay(i, j + 1, k));
-                                       return rho(i, j, k) * (vx(i, j, k) * a0 + vy(i, j, k) * a1) * gg.cell_volume(i, j, k);
-                                     });
-    }
+    if (mill_->options().buoyancy) out.buoyancy = buoyancy_power("b_rho", "b_u", "b_v");
     out.damp = parallel_reduce("mill_fluctuation_damping", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
                                [=](int i, int j, int k) { return 1.5 * rho(i, j, k) * damping(i, j, k) * T(i, j, k) * gg.cell_volume(i, j, k); });
     return out;
