@@ -385,9 +385,10 @@ class MillModel final : public Model {
     for (const auto& p : beads_->monitored()) c.push_back(p);
     return c;
   }
-  // The buoyancy's power on the beads [W] with the step's accelerations (the fluid's pressure at
-  // the step's start): the beads' momentum gains rho_b a on each face, per cell the mean of its
-  // two faces. From the committed fields or the candidate's.
+  // The buoyancy's power on the beads [W] with the accelerations in m_buoyancy_x/y (from the
+  // fluid's pressure at the last step's end, which the step then runs with): the beads' momentum
+  // gains rho_b a on each face, per cell the mean of its two faces. From the committed fields or
+  // the candidate's.
   double buoyancy_power(const char* rho_name, const char* u_name, const char* v_name) const {
     const Grid g = grid_;
     const ConstView ax = store_[std::string("m_buoyancy_x")].cview(), ay = store_[std::string("m_buoyancy_y")].cview();
@@ -420,6 +421,10 @@ class MillModel final : public Model {
   void commit() override {
     const double drag = mill_->last_drag_dissipation();
     mill_->commit();
+    // The buoyancy's power at the step's end with the accelerations the step ran with (before
+    // after_commit() refreshes them from the new pressure): the step's work is booked with one
+    // acceleration at both ends, and candidate_problem() books the same.
+    const double buoyancy_end = mill_->options().buoyancy ? buoyancy_power("b_rho", "b_u", "b_v") : 0.0;
     ++steps_;
     t_now_ = t_next_;
     set_spin(t_now_);  // the rotor's state at the new time (its torque below)
@@ -430,7 +435,7 @@ class MillModel final : public Model {
     diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
     diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
     energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
-    buoyancy_work_ += 0.5 * (last_.buoyancy + now.buoyancy) * dt_;
+    buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end) * dt_;
     if (const VofAdvection* vof = fluid_->vof()) {
       // What the step's VOF moved through the open faces, as suspension and air.
       const auto& liquid = vof->boundary_liquid();
@@ -502,6 +507,7 @@ class MillModel final : public Model {
       r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
     }
     r.push_back({"work", last.work, "J"});
+    r.push_back({"energy_initial", energy0_, "J"});
     r.push_back({"energy_change", last.energy - energy0_, "J"});
     r.push_back({"dissipated", last.diss_f + last.diss_g + last.diss_d, "J"});
     if (mill_->options().buoyancy) r.push_back({"buoyancy_work", last.buoyancy_work, "J"});

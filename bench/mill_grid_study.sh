@@ -6,7 +6,8 @@
 # start-up (rotor ramped over 0.05 s), with the energy balance's residual and the power's drift
 # there. Writes mill_grid.csv and, through bench/plot_mill_grid.py, mill_grid.png with the
 # observed order and the Richardson estimate. A run whose summary.csv is already there is kept
-# (a killed study resumes with the grids it lacks).
+# (a killed study resumes with the grids it lacks, each from its start; delete a run's folder to
+# redo it, e.g. after a change to the code). A failed run gets its row with its exit status.
 #   bench/mill_grid_study.sh [OUT_DIR]    (default results/bench/mill_grid; GRIDS="25,100 50,200" for fewer)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,12 +21,13 @@ for grid in ${GRIDS:-25,100 50,200 100,400}; do
   run="$out/grid_${nr}x${nz}"
   code=0
   if [ ! -f "$run/summary.csv" ]; then
+    rm -rf "$run"
     ${SLURRY:-build/bin/slurry} run scenes/mill.toml --threads 1 --set "grid.n=[$grid]" --set mill.throughput=0 --set time.t_end=0.2 \
       --set time.cfl=0.2 --set output.interval=0 --out "$run" > "$run.log" 2>&1 || code=$?
   fi
   s="$run/summary.csv"
   get() { awk -F, -v k="$1" '$1 == k {print $2}' "$s" 2>/dev/null; }
-  wall=$(grep -o 'wall [0-9.]* s' "$run.log" 2>/dev/null | tail -1 | awk '{print $2}')
+  wall=$( (grep -o 'wall [0-9.]* s' "$run.log" 2>/dev/null || true) | tail -1 | awk '{print $2}')
   h=$(awk -v n="$nr" 'BEGIN {print 50.0 / n}')
   echo "$nr,$nz,$h,$code,$(get power_mean_second_half),$(get energy_balance_second_half),$(get power_drift_second_half),$(get power_batch_sem_second_half),$(get dissipation_share_granular),$(get dissipation_share_fluid),$(get dissipation_share_drag),$(get bead_mass_change_relative),$(get steps),${wall:-nan},$(nproc) cores $(uname -m)" >> "$csv"
 done

@@ -26,15 +26,19 @@ def main():
     if len(rows) >= 3:
         (h1, P1), (h2, P2), (h3, P3) = list(zip(h, P))[-3:]
         r = h1 / h2
-        ratio = (P2 - P1) / (P3 - P2)
-        if ratio > 0:  # monotone: an order exists
-            p = math.log(ratio) / math.log(r)
-            P_inf = P3 + (P3 - P2) / (r ** p - 1)
-            gci = 1.25 * abs((P3 - P2) / P3) / (r ** p - 1)
+        d1, d2 = P2 - P1, P3 - P2
+        if abs(h2 / h3 - r) > 1e-9 * r:
+            print(f"refinement ratios differ ({h1 / h2:g}, {h2 / h3:g}): no observed order from these three")
+        elif d2 == 0 or d1 / d2 <= 0:
+            print(f"not monotone (differences {d1:+.1f} W, {d2:+.1f} W): no observed order")
+        elif d1 / d2 <= 1:
+            print(f"differences do not shrink ({d1:+.1f} W, {d2:+.1f} W): not converging on these grids")
+        else:  # monotone and shrinking: an order exists
+            p = math.log(d1 / d2) / math.log(r)
+            P_inf = P3 + d2 / (r ** p - 1)
+            gci = 1.25 * abs(d2 / P3) / (r ** p - 1)
             print(f"observed order {p:.3f}, Richardson estimate {P_inf:.1f} W, GCI of the finest grid {100 * gci:.2f} %")
             ax[0].axhline(P_inf, ls="--", c="gray", label=f"Richardson estimate {P_inf:.0f} W (order {p:.2f})")
-        else:
-            print(f"not monotone (differences {P2 - P1:+.1f} W, {P3 - P2:+.1f} W): no observed order")
     ax[0].set_xlabel("h [mm]")
     ax[0].set_ylabel("shaft power [W]")
     ax[0].set_xscale("log")

@@ -698,15 +698,15 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
   // there with exit 3 and say why, not finish with an energy balance 54 times the shaft's work
   // (as it did before the check). The check books the candidate step's share, so the step that
   // crosses the threshold (a hundredth of the shaft's work) is refused and the last good state is
-  // short of it. Measured: step 2547's candidate (t = 0.147675 s) would have brought the work to
-  // 3.80 J against the shaft's 374.4 J; the last good state is step 2546, at 3.73 J. (With a tenth
+  // short of it. Measured: step 2538's candidate (t = 0.147647 s) would have brought the work to
+  // 3.75 J against the shaft's 374.3 J; the last good state is step 2537, at 3.70 J. (With a tenth
   // and the committed books, as first built, it stopped at step 2725 with 38.7 J done.)
   CHECK_FALSE(slurry::buoyancy_runs_away(-0.0006 * 400.0, 400.0, 6.0));  // the sweep's normal -0.06 %
   CHECK_FALSE(slurry::buoyancy_runs_away(1e-9, 0.0, 6.0));               // at rest: round-off
   CHECK(slurry::buoyancy_runs_away(1300.0, 400.0, 6.0));
   CHECK(slurry::buoyancy_runs_away(38.7, 375.5, 6.0));
-  CHECK(slurry::buoyancy_runs_away(3.8, 374.4, 6.0));         // the bound: 0.01 W + 1e-3 E0 = 3.75 J
-  CHECK_FALSE(slurry::buoyancy_runs_away(3.7, 374.4, 6.0));
+  CHECK(slurry::buoyancy_runs_away(3.76, 374.3, 6.0));         // the bound: 0.01 W + 1e-3 E0 = 3.749 J
+  CHECK_FALSE(slurry::buoyancy_runs_away(3.70, 374.3, 6.0));
   SLURRY_SKIP_IF(SLURRY_SANITIZED, "a 17 s Release run of the 25 x 100 mill at 3000 rpm; the rule is checked above");
   // (If the physics is cured, the two-sided buoyancy with the displaced volume, this run finishes
   // and the test must be rewritten: it is a test of a failure and its detection.)
@@ -719,5 +719,5 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
   CHECK(r.outcome.t < 0.2);
   // The books end at the last good state, short of the threshold.
   MESSAGE("at the last good state: buoyancy work " << r.results.at("buoyancy_work") << " J, shaft work " << r.results.at("work") << " J");
-  CHECK(r.results.at("buoyancy_work") < 0.01 * r.results.at("work") + 0.01);
+  CHECK_FALSE(slurry::buoyancy_runs_away(r.results.at("buoyancy_work"), r.results.at("work"), r.results.at("energy_initial")));
 }
