@@ -379,6 +379,10 @@ class MillModel final : public Model {
     if (!st.converged || !beads_->last_stats().converged) ++unconverged_;
     t_next_ = t + dt;
     dt_ = dt;
+    // The buoyancy's power at the candidate's end, with the accelerations the step ran with: the
+    // runaway check and commit() book the step's work with it (after_commit() then refreshes the
+    // accelerations from the new pressure for the next step).
+    buoyancy_end_ = mill_->options().buoyancy ? buoyancy_power("b_rho__next", "b_u__next", "b_v__next") : 0.0;
   }
   std::vector<std::pair<std::string, std::string>> candidates() const override {
     auto c = fluid_->monitored();
@@ -403,10 +407,10 @@ class MillModel final : public Model {
   std::string candidate_problem() const override {
     std::string problem = mill_->candidate_problem();
     if (!problem.empty() || !mill_->options().buoyancy) return problem;
-    // The buoyancy's work with the candidate step's share, as commit() would book it (the same
-    // accelerations, the candidate's beads): a runaway is caught before the step that crosses
-    // the threshold is committed, so the last good state is short of it.
-    const double work = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_power("b_rho__next", "b_u__next", "b_v__next")) * dt_;
+    // The buoyancy's work with the candidate step's share, as commit() books it: a runaway is
+    // caught before the step that crosses the threshold is committed, so the last good state is
+    // short of it.
+    const double work = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_end_) * dt_;
     if (buoyancy_runs_away(work, work_, energy0_)) {
       char buf[400];
       std::snprintf(buf, sizeof buf,
@@ -421,10 +425,6 @@ class MillModel final : public Model {
   void commit() override {
     const double drag = mill_->last_drag_dissipation();
     mill_->commit();
-    // The buoyancy's power at the step's end with the accelerations the step ran with (before
-    // after_commit() refreshes them from the new pressure): the step's work is booked with one
-    // acceleration at both ends, and candidate_problem() books the same.
-    const double buoyancy_end = mill_->options().buoyancy ? buoyancy_power("b_rho", "b_u", "b_v") : 0.0;
     ++steps_;
     t_now_ = t_next_;
     set_spin(t_now_);  // the rotor's state at the new time (its torque below)
@@ -435,7 +435,7 @@ class MillModel final : public Model {
     diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
     diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
     energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
-    buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end) * dt_;
+    buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end_) * dt_;  // (step(): the step's accelerations)
     if (const VofAdvection* vof = fluid_->vof()) {
       // What the step's VOF moved through the open faces, as suspension and air.
       const auto& liquid = vof->boundary_liquid();
@@ -1054,6 +1054,7 @@ class MillModel final : public Model {
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
+  double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   bool rtd_ = false;
   double window_ = 0, window_time_ = 0;  // the residence-time window's start and length so far [s]
