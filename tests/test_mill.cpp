@@ -79,6 +79,31 @@ struct Box {
   }
 };
 
+// A column of 4 x 40 cells (5 x 50 mm, periodic sides) on a screen: its floor is the beads' wall
+// and the liquid's pressure outlet, and the liquid enters through the lid at U [m/s] downwards.
+// Beads at the fraction phi0 fill the lowest `rows` rows at rest (T = 1e-6 m^2/s^2), the liquid
+// moves down at U everywhere.
+std::unique_ptr<Box> bed_on_a_screen(double U, double phi0, int rows, GranularPressure pressure = GranularPressure::semi_implicit) {
+  BoundarySet fbc, bbc;
+  fbc.face[0].type = fbc.face[1].type = bbc.face[0].type = bbc.face[1].type = BcType::periodic;
+  fbc.face[2].type = BcType::outflow;
+  fbc.face[3].type = BcType::inflow;
+  fbc.face[3].velocity = {0.0, -U, 0.0};
+  bbc.face[2].type = bbc.face[3].type = BcType::no_slip;
+  auto box = std::make_unique<Box>(std::array<int, 3>{4, 40, 1}, std::array<double, 3>{0.005, 0.05, 0}, fbc, bbc, 9.81, true, false,
+                                   false, pressure);
+  const View rb = box->store["b_rho"].view(), T = box->store["b_T"].view(), vf = box->store["f_v"].view();
+  for (int j = 0; j < 40; ++j)
+    for (int i = 0; i < 4; ++i) {
+      rb(i, j) = j < rows ? phi0 * 6000.0 : 0.0;
+      T(i, j) = 1e-6;
+      vf(i, j) = -U;
+    }
+  box->beads->prepare();
+  box->fluid->project_initial();
+  return box;
+}
+
 BoundarySet periodic() {
   BoundarySet bc;
   for (auto& f : bc.face) f.type = BcType::periodic;
@@ -424,24 +449,8 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
   // gap to the integral is not explained (docs/mill.md, known limits). Without cells_from_faces
   // the liquid in the bed flowed at 1.37 U and the drop was 46 % above.
   const double U = 1e-3, g = 9.81, h = 0.05 / 40, phi0 = 0.6;
-  BoundarySet fbc, bbc;
-  fbc.face[0].type = fbc.face[1].type = bbc.face[0].type = bbc.face[1].type = BcType::periodic;
-  fbc.face[2].type = BcType::outflow;
-  fbc.face[3].type = BcType::inflow;
-  fbc.face[3].velocity = {0.0, -U, 0.0};
-  bbc.face[2].type = bbc.face[3].type = BcType::no_slip;
-  Box box({4, 40, 1}, {0.005, 0.05, 0}, fbc, bbc, g, true);
-  {
-    const View rb = box.store["b_rho"].view(), T = box.store["b_T"].view(), vf = box.store["f_v"].view();
-    for (int j = 0; j < 40; ++j)
-      for (int i = 0; i < 4; ++i) {
-        rb(i, j) = j < 24 ? phi0 * 6000.0 : 0.0;
-        T(i, j) = 1e-6;
-        vf(i, j) = -U;
-      }
-    box.beads->prepare();
-    box.fluid->project_initial();
-  }
+  const std::unique_ptr<Box> column = bed_on_a_screen(U, phi0, 24);
+  Box& box = *column;
   // The run ends after a step of the usual size: a last step shortened to land on t = 2 s
   // exactly (0.0036 s after 0.01 s) moved the drop from 103 to 161 Pa in that one step, because
   // the dense bed's cell velocities answer the step size (docs/mill.md, known limits).
@@ -478,9 +487,9 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
 
 #include "core/snapshot.hpp"
 
-// A bead bed on the screen of the bed test below (the beads' wall, the liquid's pressure outlet:
-// the mill's screen), the liquid pushed through it at 1 mm/s: drag and weight compact the beads
-// against the screen. One run of `t_end` at steps of `dt`, or of the stepper's own stable step
+// 30 mm of beads at a fraction 0.4 on a screen (bed_on_a_screen: its boundary conditions, not
+// the mill's geometry), the liquid pushed through at 1 mm/s: drag and weight compact the beads
+// against it. One run of `t_end` at steps of `dt`, or of the stepper's own stable step
 // (CFL 0.5) where that is shorter and `own_limit` is set.
 struct ScreenRun {
   int steps = 0;
@@ -492,14 +501,8 @@ struct ScreenRun {
 };
 
 ScreenRun compact_on_a_screen(GranularPressure scheme, double dt, bool own_limit, double t_end) {
-  const double U = 1e-3, phi0 = 0.4;
-  BoundarySet fbc, bbc;
-  fbc.face[0].type = fbc.face[1].type = bbc.face[0].type = bbc.face[1].type = BcType::periodic;
-  fbc.face[2].type = BcType::outflow;
-  fbc.face[3].type = BcType::inflow;
-  fbc.face[3].velocity = {0.0, -U, 0.0};
-  bbc.face[2].type = bbc.face[3].type = BcType::no_slip;
-  Box box({4, 40, 1}, {0.005, 0.05, 0}, fbc, bbc, 9.81, true, false, false, scheme);
+  const std::unique_ptr<Box> column = bed_on_a_screen(1e-3, 0.4, 30, scheme);
+  Box& box = *column;
   auto bead_sum = [&box] {
     const ConstView r = box.store["b_rho"].view();
     double m = 0;
@@ -507,17 +510,6 @@ ScreenRun compact_on_a_screen(GranularPressure scheme, double dt, bool own_limit
       for (int i = 0; i < 4; ++i) m += r(i, j);
     return m;
   };
-  {
-    const View rb = box.store["b_rho"].view(), T = box.store["b_T"].view(), vf = box.store["f_v"].view();
-    for (int j = 0; j < 40; ++j)
-      for (int i = 0; i < 4; ++i) {
-        rb(i, j) = j < 30 ? phi0 * 6000.0 : 0.0;
-        T(i, j) = 1e-6;
-        vf(i, j) = -U;
-      }
-    box.beads->prepare();
-    box.fluid->project_initial();
-  }
   ScreenRun run;
   run.mass0 = bead_sum();
   while (run.t < t_end - 1e-12) {
