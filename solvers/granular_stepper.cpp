@@ -61,7 +61,7 @@ struct GranularStepper::Solvers {
   std::vector<std::unique_ptr<Multigrid>> velocity;
   std::unique_ptr<Multigrid> pressure, temperature;
   explicit Solvers(const Grid& g) : grid(Grid::make(g.geometry, g.n, g.lo, g.hi, 1)), work(grid) {
-    for (const char* n : {"a", "rhs", "bx", "by"}) work.add(n, "");
+    for (const char* n : {"a", "rhs", "bx", "by", "T_carried", "heat", "eps_share", "expansion_share"}) work.add(n, "");
     if (grid.dim == 3) work.add("bz", "");
   }
   View b(int d) { return work[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view(); }
@@ -876,6 +876,8 @@ void GranularStepper::temperature(double dt) {
     });
   }
   const View a = sv.work["a"].view(), f = sv.work["rhs"].view(), out = vw(field("T__next"));
+  const View carried = sv.work["T_carried"].view(), heat_of = sv.work["heat"].view(), eps_share = sv.work["eps_share"].view(),
+             exp_share = sv.work["expansion_share"].view();
   const double void_rho = 1e-9 * floor;
   parallel_for("granular_temperature_rhs", cell_box(g.n), [=](int i, int j, int k) {
     // The heat capacity is the true rho (the sources and conductivity of a partly empty cell
@@ -886,6 +888,10 @@ void GranularStepper::temperature(double dt) {
       a(i, j, k) = 1.0;
       f(i, j, k) = Tf;
       out(i, j, k) = Tf;
+      carried(i, j, k) = Tf;
+      heat_of(i, j, k) = 0.0;
+      eps_share(i, j, k) = 0.0;
+      exp_share(i, j, k) = 0.0;
       return;
     }
     // T carried by the step's mass fluxes, explicit upwind and conservative: rho^{n+1} T~ =
@@ -949,15 +955,23 @@ void GranularStepper::temperature(double dt) {
       // barely cooled); the bound keeps such steps cooling (too slowly still: docs/granular.md).
       const double t_mid = std::max({t * (1.0 - rate * phi_half) + phi_half * heat / rc,
                                      granular::homogeneous_cooling_temperature(m, rho(i, j, k), t, 0.5 * dt), Tf});
-      const double eps = granular::transport(m, rho(i, j, k), t_mid).eps + expansion + damp(i, j, k);
+      const double eps_mid = granular::transport(m, rho(i, j, k), t_mid).eps;
+      const double eps = eps_mid + expansion + damp(i, j, k);
       const double x = eps * dt, q = exp_factor(x);
       a(i, j, k) = rc * q / dt;
       f(i, j, k) = rc * t * (q - x) / dt + heat;
+      eps_share(i, j, k) = eps > 0 ? eps_mid / eps : 0.0;
+      exp_share(i, j, k) = eps > 0 ? expansion / eps : 0.0;
     } else {
+      const double rate = eps_n + expansion + damp(i, j, k);
       a(i, j, k) = rc / dt;
-      f(i, j, k) = rc * t / dt - rc * (eps_n + expansion + damp(i, j, k)) * t + heat;
+      f(i, j, k) = rc * t / dt - rc * rate * t + heat;
+      eps_share(i, j, k) = rate > 0 ? eps_n / rate : 0.0;
+      exp_share(i, j, k) = rate > 0 ? expansion / rate : 0.0;
     }
     out(i, j, k) = t;
+    carried(i, j, k) = t;
+    heat_of(i, j, k) = heat;
   });
   sv.set(*sv.temperature, open_cells());
   track(sv.temperature->solve(out, f));
@@ -977,6 +991,36 @@ void GranularStepper::temperature(double dt) {
     problem_ = buf;
     return;
   }
+  // The ledger, before the floor: the removal of each cell is what its heating and conduction
+  // brought minus what its thermal energy gained (a T' - f is the conduction the solve balanced).
+  const ConstView A = a, F = f, Tc = carried, H = heat_of, Se = eps_share, Sx = exp_share;
+  const ConstView open = open_cells();
+  const bool has_open = has_solid_;
+  const double h15 = 1.5 * dt;
+  const TemperatureLedger sums = parallel_reduce(
+      "granular_temperature_ledger", cell_box(g.n), TemperatureLedger{},
+      [](TemperatureLedger x, const TemperatureLedger& y) {
+        x.heated += y.heated;
+        x.dissipated += y.dissipated;
+        x.expanded += y.expanded;
+        x.sunk += y.sunk;
+        x.floor_added += y.floor_added;
+        return x;
+      },
+      [=](int i, int j, int k) {
+        TemperatureLedger e;
+        const double rc = rho(i, j, k);
+        if (rc < void_rho || (has_open && open(i, j, k) < 0.5)) return e;
+        const double V = g.cell_volume(i, j, k), t1 = Tn(i, j, k);
+        const double removed = H(i, j, k) + (A(i, j, k) * t1 - F(i, j, k)) - rc * (t1 - Tc(i, j, k)) / dt;
+        e.heated = h15 * H(i, j, k) * V;
+        e.dissipated = h15 * removed * Se(i, j, k) * V;
+        e.expanded = h15 * removed * Sx(i, j, k) * V;
+        e.sunk = h15 * removed * (1.0 - Se(i, j, k) - Sx(i, j, k)) * V;
+        e.floor_added = t1 < Tf ? 1.5 * rc * (Tf - t1) * V : 0.0;
+        return e;
+      });
+  stats_.temperature = sums;
   parallel_for("granular_T_floor", cell_box(g.n), [=](int i, int j, int k) { out(i, j, k) = std::max(out(i, j, k), Tf); });
 }
 

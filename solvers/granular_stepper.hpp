@@ -110,6 +110,20 @@ struct GranularOptions {
   MultigridOptions solver;                     // all solves (pcg recommended)
 };
 
+// Where the temperature step's fluctuation energy 3/2 rho T went [J] (per unit depth on a plane
+// grid), each channel as the step's integrator moved it, not a quadrature of the end states: the
+// removal of cell i is S_i + C_i - rho_i (T'_i - T~_i) / dt (S the heating, C the conduction of
+// the solve, T~ the transported T), split among the decay rates it was integrated with (eps, the
+// expansion's Patankar rate, the extra sink) in proportion to them, exact for rates frozen over
+// the step. A coupled model books these, so that its energy balance counts what the step did.
+struct TemperatureLedger {
+  double heated = 0;       // 3/2 S V dt: the heating the step added (viscous, bulk, compression)
+  double dissipated = 0;   // the inelastic collisions' share, 3/2 rho eps T
+  double expanded = 0;     // the expansion's share, 3/2 P div v (div v > 0): work, not a loss
+  double sunk = 0;         // the extra sink's share (set_temperature_sink)
+  double floor_added = 0;  // 3/2 rho (T_floor - T') V where the floor raised T'
+};
+
 // What the last step saw, for the log and the tests.
 struct GranularStepStats {
   double rho_min = 0, rho_max = 0;             // of the candidate [kg/m^3]
@@ -118,6 +132,7 @@ struct GranularStepStats {
   bool converged = true;
   double outflow = 0;                          // mass leaving through the outlet this step [kg]
   int chord_passes = 0;                        // pressure corrections redone with the chord of P
+  TemperatureLedger temperature;               // of the candidate's temperature step
 };
 
 class GranularStepper {

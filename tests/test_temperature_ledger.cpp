@@ -1,0 +1,169 @@
+// The temperature step's ledger (GranularStepper::last_stats().temperature, TemperatureLedger):
+// where the beads' fluctuation energy 3/2 rho T went in one step, as the step's integrator moved
+// it. The mill's energy balance books these, so each channel is checked against a known answer:
+//  - homogeneous cooling at eps dt = 3 (implicit, exponential): the dissipation is exactly the
+//    thermal energy lost; a trapezoid of 3/2 rho eps T at the step's ends (the mill's booking
+//    until 2026-12-22) is far off there;
+//  - the explicit update with an extra sink k: its shares are 3/2 rho eps(T) T dt and 3/2 rho k T
+//    dt exactly;
+//  - a sheared, non-uniform, conducting, expanding and compressing annulus with a sink and an
+//    active floor: the channels close the thermal energy's change to the solver's tolerance, and
+//    every channel is at work.
+#include <doctest/doctest.h>
+
+#include "approx.hpp"
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "kernels/granular_laws.hpp"
+#include "solvers/granular_stepper.hpp"
+
+using namespace slurry;
+
+namespace {
+
+granular::Material bead_material() { return granular::kinetic_theory(1e-3, 2500.0, 0.9, 1300.0, 1600.0, 1300.0, 1.0); }
+
+double thermal_energy(const Grid& g, const FieldStore& s) {
+  const ConstView rho = s["rho"].cview(), T = s["T"].cview();
+  double e = 0;
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) e += 1.5 * rho(i, j) * T(i, j) * g.cell_volume(i, j, 0);
+  return e;
+}
+
+// A periodic box of beads at rest, uniform rho and T (no heating, no conduction, no flow).
+struct Box {
+  Grid grid = Grid::make(Geometry::cartesian2, {4, 4, 1}, {0, 0, 0}, {0.01, 0.01, 0}, 1);
+  FieldStore store{grid};
+  BoundarySet bc;
+  std::unique_ptr<GranularStepper> beads;
+  Box(GranularDissipation scheme, double rho0, double T0, double sink) {
+    for (auto& f : bc.face) f.type = BcType::periodic;
+    GranularOptions o;
+    o.material = bead_material();
+    o.dissipation = scheme;
+    o.T_floor = 1e-14;
+    o.solver.pcg = true;
+    o.solver.tol = 1e-13;
+    beads = std::make_unique<GranularStepper>(store, bc, o);
+    if (sink > 0) {
+      store.add("sink", "1/s");
+      const View k = store["sink"].view();
+      for (int j = 0; j < grid.n[1]; ++j)
+        for (int i = 0; i < grid.n[0]; ++i) k(i, j) = sink;
+      beads->set_temperature_sink("sink");
+    }
+    const View rho = store["rho"].view(), T = store["T"].view();
+    for (int j = 0; j < grid.n[1]; ++j)
+      for (int i = 0; i < grid.n[0]; ++i) {
+        rho(i, j) = rho0;
+        T(i, j) = T0;
+      }
+    beads->prepare();
+  }
+  double volume() const { return 0.01 * 0.01; }
+};
+
+}  // namespace
+
+TEST_CASE("granular.temperature_ledger_books_the_exponential_steps_own_cooling") {
+  const granular::Material m = bead_material();
+  const double rho0 = 1000.0, T0 = 1e-2, eps = granular::transport(m, rho0, T0).eps;
+  const double dt = 3.0 / eps;  // eps dt = 3 at the start
+  Box box(GranularDissipation::implicit_exponential, rho0, T0, 0.0);
+  const double E0 = thermal_energy(box.grid, box.store);
+  box.beads->step(dt);
+  REQUIRE(box.beads->candidate_problem().empty());
+  box.beads->commit();
+  const double E1 = thermal_energy(box.grid, box.store);
+  const TemperatureLedger& L = box.beads->last_stats().temperature;
+  const double T1 = box.store["T"].cview()(1, 1);
+  MESSAGE("eps dt = 3: T " << T0 << " -> " << T1 << ", thermal energy lost " << E0 - E1 << " J/m, ledger " << L.dissipated);
+  CHECK(L.heated == 0.0);
+  CHECK(std::fabs(L.expanded) < 1e-14 * E0);
+  CHECK(L.floor_added == 0.0);
+  CHECK(L.dissipated == test::near(E0 - E1).epsilon(1e-10));
+  // The trapezoid of 3/2 rho eps T at the ends over-counts a decay that fast by far.
+  const double trapezoid = 1.5 * rho0 * 0.5 * (eps * T0 + granular::transport(m, rho0, T1).eps * T1) * dt * box.volume();
+  MESSAGE("trapezoid of 3/2 rho eps T: " << trapezoid << " J/m, " << trapezoid / (E0 - E1) << " of the loss");
+  CHECK(trapezoid > 1.3 * (E0 - E1));
+}
+
+TEST_CASE("granular.temperature_ledger_splits_the_explicit_update_by_its_rates") {
+  const granular::Material m = bead_material();
+  const double rho0 = 1000.0, T0 = 1e-2, k = 40.0, eps = granular::transport(m, rho0, T0).eps;
+  const double dt = 0.2 / (eps + k);
+  Box box(GranularDissipation::explicit_update, rho0, T0, k);
+  const double E0 = thermal_energy(box.grid, box.store);
+  box.beads->step(dt);
+  REQUIRE(box.beads->candidate_problem().empty());
+  box.beads->commit();
+  const double E1 = thermal_energy(box.grid, box.store);
+  const TemperatureLedger& L = box.beads->last_stats().temperature;
+  MESSAGE("eps " << eps << " 1/s, sink " << k << " 1/s: dissipated " << L.dissipated << ", sunk " << L.sunk << " J/m");
+  CHECK(L.dissipated == test::near(1.5 * rho0 * eps * T0 * dt * box.volume()).epsilon(1e-10));
+  CHECK(L.sunk == test::near(1.5 * rho0 * k * T0 * dt * box.volume()).epsilon(1e-10));
+  CHECK(L.dissipated + L.sunk == test::near(E0 - E1).epsilon(1e-10));
+}
+
+TEST_CASE("granular.temperature_ledger_closes_the_thermal_energy_of_a_sheared_expanding_annulus") {
+  // An annulus of beads (axisymmetric with swirl, 16 x 8, periodic in z) sheared by its inner
+  // wall at 2 m/s, its density and temperature non-uniform (so that it expands here, compresses
+  // there and conducts heat), with a sink of 30 1/s and a floor that the coldest cells reach.
+  const Grid grid = Grid::make(Geometry::axisymmetric, {16, 8, 1}, {0.1, 0.0, 0.0}, {0.11, 0.005, 0.0}, 1);
+  FieldStore store(grid);
+  BoundarySet bc;
+  for (int f = 0; f < 4; ++f) bc.face[std::size_t(f)].type = f < 2 ? BcType::no_slip : BcType::periodic;
+  bc.face[0].velocity = {0.0, 0.0, 2.0};
+  GranularOptions o;
+  o.material = bead_material();
+  o.swirl = true;
+  o.heating = GranularHeating::momentum_faces;
+  o.T_floor = 2e-4;
+  o.solver.pcg = true;
+  o.solver.tol = 1e-13;
+  GranularStepper beads_(store, bc, o);
+  store.add("sink", "1/s");
+  const View k = store["sink"].view(), rho = store["rho"].view(), T = store["T"].view();
+  for (int j = 0; j < grid.n[1]; ++j)
+    for (int i = 0; i < grid.n[0]; ++i) {
+      k(i, j) = 30.0;
+      rho(i, j) = 900.0 + 300.0 * std::sin(0.4 * i + 0.8 * j);
+      T(i, j) = i > 12 ? 2.1e-4 : 1e-3 * (1.0 + 0.5 * std::cos(0.7 * i - 0.3 * j));
+    }
+  beads_.set_temperature_sink("sink");
+  beads_.prepare();
+  TemperatureLedger sum;
+  const double E0 = thermal_energy(grid, store);
+  double worst = 0;
+  for (int n = 0; n < 40; ++n) {
+    const double e0 = thermal_energy(grid, store);
+    beads_.step(2e-4);
+    REQUIRE(beads_.candidate_problem().empty());
+    REQUIRE(beads_.last_stats().converged);
+    beads_.commit();
+    const TemperatureLedger& L = beads_.last_stats().temperature;
+    const double booked = L.heated - L.dissipated - L.expanded - L.sunk + L.floor_added;
+    worst = std::max(worst, std::fabs(thermal_energy(grid, store) - e0 - booked) / L.heated);
+    sum.heated += L.heated;
+    sum.dissipated += L.dissipated;
+    sum.expanded += L.expanded;
+    sum.sunk += L.sunk;
+    sum.floor_added += L.floor_added;
+  }
+  const double dE = thermal_energy(grid, store) - E0;
+  MESSAGE("40 steps: heated " << sum.heated << ", dissipated " << sum.dissipated << ", expansion " << sum.expanded << ", sunk "
+                              << sum.sunk << ", floor " << sum.floor_added << " J; change " << dE << " J; worst step's gap "
+                              << worst << " of its heating");
+  CHECK(worst < 1e-9);
+  // Every channel at work (a channel left at 0 would close the books as well).
+  CHECK(sum.heated > 0.0);
+  CHECK(sum.dissipated > 0.0);
+  CHECK(sum.expanded > 1e-4 * sum.heated);
+  CHECK(sum.sunk > 1e-2 * sum.heated);
+  CHECK(sum.floor_added > 0.0);
+}
