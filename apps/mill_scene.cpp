@@ -323,7 +323,7 @@ class MillModel final : public Model {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
             {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
             {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
-            {"buoyancy_work", buoyancy_work_}};
+            {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -342,6 +342,7 @@ class MillModel final : public Model {
     get("suspension_out", suspension_out_);
     get("window_time", window_time_);
     get("buoyancy_work", buoyancy_work_);
+    get("floor_heat", floor_heat_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -432,8 +433,15 @@ class MillModel final : public Model {
     const Rates now = rates();
     work_ += 0.5 * (last_.power + now.power) * dt_;
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
-    diss_g_ += 0.5 * (last_.gran + now.gran) * dt_;
-    diss_d_ += drag + 0.5 * (last_.damp + now.damp) * dt_;
+    // The beads' dissipation and the liquid's damping of their fluctuations as the temperature
+    // step removed them (its ledger), and the heat its floor added: a trapezoid of 3/2 rho eps T
+    // at the step's ends under-counted what the exponential step removes, by 1.1 % of the
+    // shaft's work in the closed chamber at CFL 0.1 (docs/mill.md).
+    const TemperatureLedger& heat = beads_->last_stats().temperature;
+    diss_g_ += heat.dissipated;
+    floor_heat_ += heat.floor_added;
+    gran_rate_ = heat.dissipated / dt_;
+    diss_d_ += drag + heat.sunk;
     energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
     buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end_) * dt_;  // (step(): the step's accelerations)
     if (const VofAdvection* vof = fluid_->vof()) {
@@ -485,7 +493,8 @@ class MillModel final : public Model {
     const double span = last.t - mid.t;
     if (span > 0) {
       const double W = last.work - mid.work, D = (last.diss_f - mid.diss_f) + (last.diss_g - mid.diss_g) + (last.diss_d - mid.diss_d);
-      const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work;
+      const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work,
+                   Q = last.floor_heat - mid.floor_heat;
       r.push_back({"power_mean_second_half", W / span, "W"});
       // How steady the power is there: the change between the window's halves and the batch
       // means' standard error (ten batches), both over the mean (core/window_rate.hpp).
@@ -499,7 +508,8 @@ class MillModel final : public Model {
       const WindowRate steady = window_rate(ts, ws, mid.t, last.t, 10);
       r.push_back({"power_drift_second_half", steady.drift, "1"});
       r.push_back({"power_batch_sem_second_half", steady.batch_sem, "1"});
-      r.push_back({"energy_balance_second_half", W != 0 ? (W + B - D - dE - F) / W : 0.0, "1"});
+      r.push_back({"energy_balance_second_half", W != 0 ? (W + B + Q - D - dE - F) / W : 0.0, "1"});
+      r.push_back({"floor_heat_second_half", W != 0 ? Q / W : 0.0, "1"});
       if (mill_->options().buoyancy) r.push_back({"buoyancy_work_second_half", W != 0 ? B / W : 0.0, "1"});
       r.push_back({"energy_outflow_second_half", W != 0 ? F / W : 0.0, "1"});
       r.push_back({"dissipation_share_fluid", D > 0 ? (last.diss_f - mid.diss_f) / D : 0.0, "1"});
@@ -511,7 +521,9 @@ class MillModel final : public Model {
     r.push_back({"energy_change", last.energy - energy0_, "J"});
     r.push_back({"dissipated", last.diss_f + last.diss_g + last.diss_d, "J"});
     if (mill_->options().buoyancy) r.push_back({"buoyancy_work", last.buoyancy_work, "J"});
-    r.push_back({"energy_balance", last.work != 0 ? (last.work + last.buoyancy_work - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_) - last.energy_out) / last.work : 0.0, "1"});
+    r.push_back({"dissipated_granular", last.diss_g, "J"});
+    r.push_back({"floor_heat", last.floor_heat, "J"});
+    r.push_back({"energy_balance", last.work != 0 ? (last.work + last.buoyancy_work + last.floor_heat - (last.diss_f + last.diss_g + last.diss_d) - (last.energy - energy0_) - last.energy_out) / last.work : 0.0, "1"});
     r.push_back({"throughput", inflow_volume_rate_ * fluid_->options().rho * 3600.0, "kg/h"});
     r.push_back({"mass_in", last.mass_in, "kg"});
     r.push_back({"mass_out", last.mass_out, "kg"});
@@ -549,15 +561,16 @@ class MillModel final : public Model {
 
  private:
   struct Rates {
-    double power = 0, torque_f = 0, torque_b = 0, visc_f = 0, gran = 0, damp = 0;
+    double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
-  static constexpr int columns = 28;
+  static constexpr int columns = 29;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
     double buoyancy_work;
+    double floor_heat;  // the heat the beads' temperature floor added [J]
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -726,7 +739,7 @@ class MillModel final : public Model {
 
   // The rotor's torque and power from the wall stresses of both phases on its faces (the
   // half-cell coupling mu / (h / 2) the viscous operators use, so that power and dissipation
-  // belong to the same discrete identity), and the viscous and granular dissipation rates.
+  // belong to the same discrete identity), and the fluid's viscous dissipation rate.
   Rates rates() const {
     Rates out;
     const Grid& g = grid_;
@@ -802,19 +815,9 @@ class MillModel final : public Model {
       }
     out.visc_f = visc;
     out.outflux = outflux();
-    // The beads' granular dissipation 3/2 rho eps T (their fluctuation energy is 3/2 rho T).
-    const Grid gg = g;
-    // With mill.fluctuation_damping the liquid takes 3/2 rho (2 beta / rho) T = 3 beta T more (the
-    // drag's share: booked with the drag).
-    const ConstView damping = store_["m_T_damping"].view();
-    out.gran = parallel_reduce("mill_granular_dissipation", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
-                               [=](int i, int j, int k) {
-                                 const double rb = rho(i, j, k), t = T(i, j, k);
-                                 return rb > 0 ? 1.5 * rb * granular::transport(m, rb, t).eps * t * gg.cell_volume(i, j, k) : 0.0;
-                               });
+    // (The beads' dissipation and the liquid's damping of their fluctuations are booked from the
+    // temperature step's ledger in commit(), not from the state.)
     if (mill_->options().buoyancy) out.buoyancy = buoyancy_power("b_rho", "b_u", "b_v");
-    out.damp = parallel_reduce("mill_fluctuation_damping", cell_box(g.n), 0.0, [](double a, double b) { return a + b; },
-                               [=](int i, int j, int k) { return 1.5 * rho(i, j, k) * damping(i, j, k) * T(i, j, k) * gg.cell_volume(i, j, k); });
     return out;
   }
 
@@ -999,16 +1002,16 @@ class MillModel final : public Model {
     const Energy e = energy_parts();
     const Rates& q = last_;
     const auto sc = screen_density();
-    return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, q.gran,
+    return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, gran_rate_,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
-            buoyancy_work_};
+            buoyancy_work_, floor_heat_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean,buoyancy_work\n";
+           "screen_rho_mean,buoyancy_work,floor_heat\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1019,7 +1022,7 @@ class MillModel final : public Model {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
-                                 r.buoyancy_work};
+                                 r.buoyancy_work, r.floor_heat};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1035,7 +1038,7 @@ class MillModel final : public Model {
       double v[columns];
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
@@ -1054,6 +1057,8 @@ class MillModel final : public Model {
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
+  double floor_heat_ = 0;     // [J]
+  double gran_rate_ = 0;      // the last step's granular dissipation over its dt [W]
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   bool rtd_ = false;

@@ -321,6 +321,14 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
   CHECK(r.results.at("bead_speed_max") < 1e-3 * std::sqrt(gH));
   CHECK(r.results.at("fluid_speed_max") < 2e-4 * std::sqrt(gH));
   CHECK(r.results.at("kinetic_energy_beads") + r.results.at("kinetic_energy_fluid") < 1e-8 * M * gH);
+  // The dense bed's temperature sits at its floor: each step's exponential cooling removes what
+  // the floor then puts back, and the books hold both (measured 6.78e-3 J dissipated, 6.76e-3 J
+  // from the floor, without buoyancy). A trapezoid of 3/2 rho eps T_floor, where eps dt >> 1,
+  // had booked some 2 W of dissipation in a bed at rest.
+  const double Dg = r.results.at("dissipated_granular"), Q = r.results.at("floor_heat");
+  MESSAGE("granular dissipation " << Dg << " J, floor heat " << Q << " J");
+  CHECK(Q > 0.0);
+  CHECK(std::fabs(Dg - Q) < 0.01 * Q);
   }
   // A bed that would stand above the suspension cannot be settled under its buoyant weight: the
   // run refuses the scene (exit 2) before its first step.
@@ -337,13 +345,15 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
   // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1035 W). Masses to
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
-  // and thermal energy) over the second half leaves 4.6 % unaccounted at this grid (the schemes'
+  // and thermal energy) over the second half leaves 3.5 % unaccounted at this grid (the schemes'
   // own dissipation: docs/mill.md has the grid study; with the beads' momentum carried upwind
-  // instead of van Leer's reconstruction, mill.bead_transport = "upwind", 7.0 %). The issue's 1 %
-  // is not met; the check bounds it and its sign (no energy made). With the beads heated by their
-  // cell-centred strain rate (mill.granular_heating = "cells") instead of the kinetic energy their
-  // momentum loses face by face, 19 % stays open: the central differences see half the velocity's
-  // jump at the disks' rims.
+  // instead of van Leer's reconstruction, mill.bead_transport = "upwind", 6.0 %). The beads'
+  // dissipation is booked as the temperature step removed it (its ledger): booked as a trapezoid
+  // of 3/2 rho eps T at the step's ends, as until 2026-12-22, the residual was 4.6 %, outside the
+  // bounds below. The issue's 1 % is not met; the check bounds it and its sign (no energy made).
+  // With the beads heated by their cell-centred strain rate (mill.granular_heating = "cells")
+  // instead of the kinetic energy their momentum loses face by face, 18.7 % stays open: the
+  // central differences see half the velocity's jump at the disks' rims.
   const slurry::test::Ran r = run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "spin");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
@@ -363,8 +373,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("power drift between the window's halves " << drift << ", batch means' standard error "
                                                      << r.results.at("power_batch_sem_second_half"));
   CHECK(std::fabs(drift) < 0.06);
-  CHECK(res > 0.03);
-  CHECK(res < 0.06);
+  CHECK(res > 0.025);
+  CHECK(res < 0.042);
   if (!SLURRY_SANITIZED) {  // (the repeat with the cell heating: Release only)
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
@@ -372,7 +382,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("with the cell-centred heating: power " << cells.results.at("power_mean_second_half") << " W, residual "
                                                   << cells.results.at("energy_balance_second_half"));
   CHECK(cells.results.at("energy_balance_second_half") > 0.16);
-  CHECK(cells.results.at("energy_balance_second_half") < 0.22);
+  CHECK(cells.results.at("energy_balance_second_half") < 0.21);
   }
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);
