@@ -104,7 +104,7 @@ def series_figure(run):
     ax[1].set_xlabel("t [s]")
     ax[1].set_ylabel("J")
     ax[1].legend()
-    for k, lab in [("dissipation_granular", "granular 3/2 rho eps T"), ("dissipation_viscous", "viscous, fluid"),
+    for k, lab in [("dissipation_granular", "granular, as the temperature step removed it"), ("dissipation_viscous", "viscous, fluid"),
                    ("dissipation_drag", "drag")]:
         ax[2].plot(t, col(k), label=lab)
     ax[2].set_xlabel("t [s]")

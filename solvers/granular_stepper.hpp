@@ -116,6 +116,8 @@ struct GranularOptions {
 // the solve, T~ the transported T), split among the decay rates it was integrated with (eps, the
 // expansion's Patankar rate, the extra sink) in proportion to them, exact for rates frozen over
 // the step. A coupled model books these, so that its energy balance counts what the step did.
+// (C is taken as a T' - f of the solve, so the solve's residual, 1e-9 relative in the mill, is
+// booked as removal too.)
 struct TemperatureLedger {
   double heated = 0;       // 3/2 S V dt: the heating the step added (viscous, bulk, compression)
   double dissipated = 0;   // the inelastic collisions' share, 3/2 rho eps T

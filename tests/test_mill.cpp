@@ -382,7 +382,21 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("with the cell-centred heating: power " << cells.results.at("power_mean_second_half") << " W, residual "
                                                   << cells.results.at("energy_balance_second_half"));
   CHECK(cells.results.at("energy_balance_second_half") > 0.16);
-  CHECK(cells.results.at("energy_balance_second_half") < 0.21);
+  CHECK(cells.results.at("energy_balance_second_half") < 0.192);  // (the trapezoid booking's 19.4 % fails)
+  // With the liquid damping the beads' fluctuations (mill.fluctuation_damping) about half the power
+  // goes through the damping, booked with the drag from the temperature step's ledger: measured
+  // 748 W, residual 2.7 %, the drag's share (the damping's with it) 49 %. Unbooked, the residual
+  // would be some 35 %.
+  const slurry::test::Ran damped =
+      run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.fluctuation_damping=true"}, "spin_damped");
+  REQUIRE(damped.outcome.code == 0);
+  MESSAGE("with the fluctuation damping: power " << damped.results.at("power_mean_second_half") << " W, residual "
+                                                 << damped.results.at("energy_balance_second_half") << ", drag's share "
+                                                 << damped.results.at("dissipation_share_drag"));
+  CHECK(damped.results.at("energy_balance_second_half") > 0.015);
+  CHECK(damped.results.at("energy_balance_second_half") < 0.04);
+  CHECK(damped.results.at("dissipation_share_drag") > 0.4);
+  CHECK(damped.results.at("dissipation_share_drag") < 0.6);
   }
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);

@@ -167,3 +167,85 @@ TEST_CASE("granular.temperature_ledger_closes_the_thermal_energy_of_a_sheared_ex
   CHECK(sum.sunk > 1e-2 * sum.heated);
   CHECK(sum.floor_added > 0.0);
 }
+
+TEST_CASE("granular.temperature_ledger_splits_each_cells_removal_under_conduction") {
+  // Beads at rest in a periodic box, T non-uniform and the density set so that the pressure is
+  // uniform (nothing moves, nothing heats), with conduction and a sink k: each cell's removal is
+  // known from its own T, T' and rates, and the split among eps and k is per cell. For the explicit
+  // update that is 3/2 rho eps(T) T dt and 3/2 rho k T dt; for the exponential one the frozen-rate
+  // solution's rho / dt [(q - 1)(T' - T) + x T], x = (eps(T_mid) + k) dt, q = x / (1 - e^-x), with
+  // T_mid as the step estimates it, split eps_mid : k. A ledger that left out the conduction the
+  // solve balanced, or split the domain's total instead of each cell's, is off by percents here.
+  const granular::Material m = bead_material();
+  const int n = 8;
+  const double L = 0.01, k = 30.0, T_floor = 1e-14;
+  for (const auto scheme : {GranularDissipation::explicit_update, GranularDissipation::implicit_exponential}) {
+    const bool implicit = scheme == GranularDissipation::implicit_exponential;
+    CAPTURE(implicit);
+    const Grid grid = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {L, L, 0}, 1);
+    FieldStore store(grid);
+    BoundarySet bc;
+    for (auto& f : bc.face) f.type = BcType::periodic;
+    GranularOptions o;
+    o.material = m;
+    o.dissipation = scheme;
+    o.T_floor = T_floor;
+    o.solver.pcg = true;
+    o.solver.tol = 1e-13;
+    GranularStepper beads(store, bc, o);
+    store.add("sink", "1/s");
+    const View sink = store["sink"].view(), rho = store["rho"].view(), T = store["T"].view();
+    const double P0 = granular::pressure(m, 1000.0, 1e-3);
+    double rate_max = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        sink(i, j) = k;
+        T(i, j) = 1e-3 * (1.0 + 0.6 * std::sin(2.0 * 3.14159265358979 * (i + 0.5) / n) * std::cos(2.0 * 3.14159265358979 * (j + 0.5) / n));
+        double lo = 100.0, hi = 1290.0;  // P(rho, T) = P0, below rho_co (no yield pressure)
+        for (int it = 0; it < 200; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (granular::pressure(m, mid, T(i, j)) < P0 ? lo : hi) = mid;
+        }
+        rho(i, j) = 0.5 * (lo + hi);
+        rate_max = std::max(rate_max, granular::transport(m, rho(i, j), T(i, j)).eps + k);
+      }
+    beads.set_temperature_sink("sink");
+    beads.prepare();
+    const double dt = (implicit ? 3.0 : 0.5) / rate_max;
+    std::vector<double> T0(std::size_t(n * n));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) T0[std::size_t(j * n + i)] = T(i, j);
+    beads.step(dt);
+    REQUIRE(beads.candidate_problem().empty());
+    REQUIRE(beads.last_stats().converged);
+    beads.commit();
+    const TemperatureLedger& led = beads.last_stats().temperature;
+    const ConstView T1 = store["T"].cview(), r = store["rho"].cview();
+    double dissipated = 0, sunk = 0, conducted = 0, speed = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double t = T0[std::size_t(j * n + i)], t1 = T1(i, j), rc = r(i, j), V = grid.cell_volume(i, j, 0);
+        const double eps_n = granular::transport(m, rc, t).eps;
+        double e = eps_n, removed = rc * (eps_n + k) * t, alone = t * (1.0 - (eps_n + k) * dt);
+        if (implicit) {
+          const double rate = eps_n + k, phi_half = -std::expm1(-0.5 * rate * dt) / rate;
+          const double t_mid = std::max({t * (1.0 - rate * phi_half), granular::homogeneous_cooling_temperature(m, rc, t, 0.5 * dt), T_floor});
+          e = granular::transport(m, rc, t_mid).eps;
+          const double x = (e + k) * dt, q = x / -std::expm1(-x);
+          removed = rc / dt * ((q - 1.0) * (t1 - t) + x * t);
+          alone = t * std::exp(-x);
+        }
+        dissipated += 1.5 * dt * V * removed * e / (e + k);
+        sunk += 1.5 * dt * V * removed * k / (e + k);
+        conducted = std::max(conducted, std::fabs(t1 - alone) / t);  // what conduction moved in the cell
+        speed = std::max(speed, std::fabs(store["u"].cview()(i, j)));
+      }
+    MESSAGE("dissipated " << led.dissipated << " (cells: " << dissipated << "), sunk " << led.sunk << " (" << sunk
+                          << "); conduction moved T' by up to " << conducted << " of T; largest speed " << speed << " m/s");
+    CHECK(speed < 1e-12);
+    CHECK(conducted > 0.05);  // the conduction matters in the cells' balance
+    CHECK(led.heated < 1e-12 * led.dissipated);
+    CHECK(led.dissipated == test::near(dissipated).epsilon(1e-9));
+    CHECK(led.sunk == test::near(sunk).epsilon(1e-9));
+  }
+}
