@@ -16,6 +16,7 @@
 #include "kernels/granular_laws.hpp"
 #include "kernels/mixture.hpp"
 #include "kernels/strain_rate.hpp"
+#include "kernels/viscous_kernels.hpp"
 #include "solvers/mill_stepper.hpp"
 #include "solvers/residence_time.hpp"
 
@@ -323,7 +324,7 @@ class MillModel final : public Model {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
             {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
             {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
-            {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}};
+            {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}, {"work_true_stress", work_true_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -343,6 +344,7 @@ class MillModel final : public Model {
     get("window_time", window_time_);
     get("buoyancy_work", buoyancy_work_);
     get("floor_heat", floor_heat_);
+    get("work_true_stress", work_true_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -432,6 +434,7 @@ class MillModel final : public Model {
     after_commit();
     const Rates now = rates();
     work_ += 0.5 * (last_.power + now.power) * dt_;
+    work_true_ += 0.5 * (last_.power_true + now.power_true) * dt_;
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
     // The beads' dissipation and the liquid's damping of their fluctuations as the temperature
     // step removed them (its ledger), and the heat its floor added: a trapezoid of 3/2 rho eps T
@@ -496,6 +499,9 @@ class MillModel final : public Model {
       const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work,
                    Q = last.floor_heat - mid.floor_heat;
       r.push_back({"power_mean_second_half", W / span, "W"});
+      // The power the rotor's faces give with the wall's own traction tau_rtheta on the radial
+      // ones instead of the Laplacian flux (a diagnostic: docs/mill.md, what the residual is net of).
+      r.push_back({"power_true_stress_second_half", (last.work_true - mid.work_true) / span, "W"});
       // How steady the power is there: the change between the window's halves and the batch
       // means' standard error (ten batches), both over the mean (core/window_rate.hpp).
       std::vector<double> ts, ws;
@@ -562,15 +568,17 @@ class MillModel final : public Model {
  private:
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
+    double power_true = 0;  // with tau_rtheta on the rotor's radial faces [W]
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
-  static constexpr int columns = 29;
+  static constexpr int columns = 30;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
     double buoyancy_work;
     double floor_heat;  // the heat the beads' temperature floor added [J]
+    double work_true;   // the shaft's work with tau_rtheta on the rotor's radial faces [J]
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -771,6 +779,12 @@ class MillModel final : public Model {
             out.torque_f -= kf * (wall - wf(i, j, 0)) * rf;
             out.torque_b -= kb * (wall - wb(i, j, 0)) * rf;
             out.power += (kf * (wall - wf(i, j, 0)) + kb * (wall - wb(i, j, 0))) * wall;
+            // The same with the wall's own traction tau_rtheta on a radial face (a diagnostic: the
+            // momentum's energy identity, and so the balance, has the Laplacian flux; docs/mill.md).
+            const double Ft = d == 0 ? A * (viscous::swirl_wall_traction(mu_face(i, j, ni, nj), wall, wf(i, j, 0), 0.5 * g.h[d], rf, side == 0) +
+                                            viscous::swirl_wall_traction(eta_b, wall, wb(i, j, 0), 0.5 * g.h[d], rf, side == 0))
+                                     : kf * (wall - wf(i, j, 0)) + kb * (wall - wb(i, j, 0));
+            out.power_true += Ft * wall;
           }
       }
     // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
@@ -1005,13 +1019,13 @@ class MillModel final : public Model {
     return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, gran_rate_,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
-            buoyancy_work_, floor_heat_};
+            buoyancy_work_, floor_heat_, work_true_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean,buoyancy_work,floor_heat\n";
+           "screen_rho_mean,buoyancy_work,floor_heat,work_true_stress\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1022,7 +1036,7 @@ class MillModel final : public Model {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
-                                 r.buoyancy_work, r.floor_heat};
+                                 r.buoyancy_work, r.floor_heat, r.work_true};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1038,7 +1052,7 @@ class MillModel final : public Model {
       double v[columns];
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
@@ -1058,6 +1072,7 @@ class MillModel final : public Model {
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
+  double work_true_ = 0;      // [J] (Rates::power_true)
   double gran_rate_ = 0;      // the last step's granular dissipation over its dt [W]
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]

@@ -67,6 +67,34 @@ TEST_CASE("kernels.solid_wall_half_cell_terms") {
   CHECK(viscous::diffusion(g, mu, q, m, ConstView{}, 1, 1, 0) == 0.0);  // no spin: a wall at rest
 }
 
+TEST_CASE("kernels.swirl_wall_traction_is_couettes_tau_rtheta_at_first_order") {
+  // Circular Couette flow between a shaft r1 turning at Omega and a fixed wall r2: w = A r + B / r,
+  // A = -Omega r1^2 / (r2^2 - r1^2), B = Omega r1^2 r2^2 / (r2^2 - r1^2). The liquid's traction at
+  // each wall is -+tau_rtheta = +-2 mu B / r^2 (the torque 4 pi mu B per unit height on both,
+  // equal and opposite). Sampled at the first cell's centre h/2 off the wall the traction
+  // converges at first order; the Laplacian flux mu dw/dr converges to mu (B / r^2 - A) at the
+  // shaft, off by mu Omega (47 % here), and to the other side's value at the fixed wall only
+  // because w = 0 there.
+  const double mu = 0.7, Om = 30.0, r1 = 0.012, r2 = 0.05;
+  const double A = -Om * r1 * r1 / (r2 * r2 - r1 * r1), B = Om * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+  auto w = [&](double r) { return A * r + B / r; };
+  const double exact_in = 2.0 * mu * B / (r1 * r1), exact_out = -2.0 * mu * B / (r2 * r2);
+  double err_prev = 0.0;
+  for (int n : {16, 32, 64, 128}) {
+    const double h = (r2 - r1) / n;
+    const double in = viscous::swirl_wall_traction(mu, Om * r1, w(r1 + 0.5 * h), 0.5 * h, r1, true);
+    const double out = viscous::swirl_wall_traction(mu, 0.0, w(r2 - 0.5 * h), 0.5 * h, r2, false);
+    const double err = std::fabs(in - exact_in) / exact_in;
+    CAPTURE(n);
+    CHECK(std::fabs(out - exact_out) / std::fabs(exact_out) < 2.0 * h / (r2 - r1));
+    if (err_prev > 0) CHECK(std::log2(err_prev / err) == test::near(1.0).epsilon(0.1));
+    err_prev = err;
+    const double laplacian = mu * (Om * r1 - w(r1 + 0.5 * h)) / (0.5 * h);
+    CHECK(std::fabs(laplacian - exact_in) / exact_in > 0.4);  // the Laplacian flux is not the wall's traction
+  }
+  CHECK(err_prev < 0.01);  // 128 cells: within 1 % at the shaft
+}
+
 TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {
   // U = (a x, b y) on faces: div = a + b on Cartesian cells; axisymmetric u_r = r: (1/r) d(r^2)/dr = 2.
   const Grid g = Grid::make(Geometry::cartesian2, {5, 4, 1}, {0, 0, 0}, {1, 2, 0}, 1);

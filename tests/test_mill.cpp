@@ -364,6 +364,13 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
   CHECK(P == test::near(1035.0).epsilon(0.1));
+  // With the wall's own traction tau_rtheta on the rotor's radial faces the power is higher than
+  // the Laplacian flux's (the beads' rims and shaft; kernels/viscous_kernels.hpp
+  // swirl_wall_traction, verified on Couette flow). A diagnostic: the balance has the Laplacian's.
+  const double P_true = r.results.at("power_true_stress_second_half");
+  MESSAGE("power with tau_rtheta on the radial faces " << P_true << " W, " << P_true / P - 1.0 << " above");
+  CHECK(P_true / P - 1.0 > 0.02);
+  CHECK(P_true / P - 1.0 < 0.05);
   // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
   // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
   // -3.9 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
