@@ -443,7 +443,6 @@ class MillModel final : public Model {
     const TemperatureLedger& heat = beads_->last_stats().temperature;
     diss_g_ += heat.dissipated;
     floor_heat_ += heat.floor_added;
-    gran_rate_ = heat.dissipated / dt_;
     diss_d_ += drag + heat.sunk;
     energy_out_ += 0.5 * (last_.outflux + now.outflux) * dt_;
     buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end_) * dt_;  // (step(): the step's accelerations)
@@ -776,14 +775,15 @@ class MillModel final : public Model {
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
             const double kf = mu_face(i, j, ni, nj) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
             // The force on each phase, k (u_wall - u); the rotor feels its opposite: torque r F back.
-            out.torque_f -= kf * (wall - wf(i, j, 0)) * rf;
-            out.torque_b -= kb * (wall - wb(i, j, 0)) * rf;
-            out.power += (kf * (wall - wf(i, j, 0)) + kb * (wall - wb(i, j, 0))) * wall;
+            const double Ff = kf * (wall - wf(i, j, 0)), Fb = kb * (wall - wb(i, j, 0));
+            out.torque_f -= Ff * rf;
+            out.torque_b -= Fb * rf;
+            out.power += (Ff + Fb) * wall;
             // The same with the wall's own traction tau_rtheta on a radial face (a diagnostic: the
             // momentum's energy identity, and so the balance, has the Laplacian flux; docs/mill.md).
             const double Ft = d == 0 ? A * (viscous::swirl_wall_traction(mu_face(i, j, ni, nj), wall, wf(i, j, 0), 0.5 * g.h[d], rf, side == 0) +
                                             viscous::swirl_wall_traction(eta_b, wall, wb(i, j, 0), 0.5 * g.h[d], rf, side == 0))
-                                     : kf * (wall - wf(i, j, 0)) + kb * (wall - wb(i, j, 0));
+                                     : Ff + Fb;
             out.power_true += Ft * wall;
           }
       }
@@ -1016,7 +1016,8 @@ class MillModel final : public Model {
     const Energy e = energy_parts();
     const Rates& q = last_;
     const auto sc = screen_density();
-    return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f, gran_rate_,
+    return {t, spin_now_, q.torque_f, q.torque_b, q.power, e.ke_f, e.ke_b, e.pe, e.thermal, e.total(), q.visc_f,
+            dt_ > 0 && t > 0 ? beads_->last_stats().temperature.dissipated / dt_ : 0.0,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
             buoyancy_work_, floor_heat_, work_true_};
@@ -1073,7 +1074,6 @@ class MillModel final : public Model {
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
   double work_true_ = 0;      // [J] (Rates::power_true)
-  double gran_rate_ = 0;      // the last step's granular dissipation over its dt [W]
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   bool rtd_ = false;

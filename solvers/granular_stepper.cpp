@@ -991,11 +991,12 @@ void GranularStepper::temperature(double dt) {
     problem_ = buf;
     return;
   }
-  // The ledger, before the floor: the removal of each cell is what its heating and conduction
-  // brought minus what its thermal energy gained (a T' - f is the conduction the solve balanced).
+  // The ledger, then the floor, in one pass: the removal of each cell is what its heating and
+  // conduction brought minus what its thermal energy gained (a T' - f is the conduction the solve
+  // balanced), before the floor raises T'.
   const ConstView A = a, F = f, Tc = carried, H = heat_of, Se = eps_share, Sx = exp_share;
   const ConstView open = open_cells();
-  const bool has_open = has_solid_;
+  const bool masks = has_solid_;
   const double h15 = 1.5 * dt;
   const TemperatureLedger sums = parallel_reduce(
       "granular_temperature_ledger", cell_box(g.n), TemperatureLedger{},
@@ -1009,9 +1010,10 @@ void GranularStepper::temperature(double dt) {
       },
       [=](int i, int j, int k) {
         TemperatureLedger e;
-        const double rc = rho(i, j, k);
-        if (rc < void_rho || (has_open && open(i, j, k) < 0.5)) return e;
-        const double V = g.cell_volume(i, j, k), t1 = Tn(i, j, k);
+        const double rc = rho(i, j, k), t1 = Tn(i, j, k);
+        out(i, j, k) = std::max(t1, Tf);
+        if (rc < void_rho || (masks && open(i, j, k) < 0.5)) return e;
+        const double V = g.cell_volume(i, j, k);
         const double removed = H(i, j, k) + (A(i, j, k) * t1 - F(i, j, k)) - rc * (t1 - Tc(i, j, k)) / dt;
         e.heated = h15 * H(i, j, k) * V;
         e.dissipated = h15 * removed * Se(i, j, k) * V;
@@ -1021,7 +1023,6 @@ void GranularStepper::temperature(double dt) {
         return e;
       });
   stats_.temperature = sums;
-  parallel_for("granular_T_floor", cell_box(g.n), [=](int i, int j, int k) { out(i, j, k) = std::max(out(i, j, k), Tf); });
 }
 
 void GranularStepper::commit() {

@@ -35,13 +35,16 @@ double thermal_energy(const Grid& g, const FieldStore& s) {
   return e;
 }
 
-// A periodic box of beads at rest, uniform rho and T (no heating, no conduction, no flow).
+// A periodic n x n box of beads at rest, 1 cm wide, rho and T per cell from init(i, j, rho, T),
+// with a uniform extra sink [1/s] (none if 0).
 struct Box {
-  Grid grid = Grid::make(Geometry::cartesian2, {4, 4, 1}, {0, 0, 0}, {0.01, 0.01, 0}, 1);
-  FieldStore store{grid};
+  Grid grid;
+  FieldStore store;
   BoundarySet bc;
   std::unique_ptr<GranularStepper> beads;
-  Box(GranularDissipation scheme, double rho0, double T0, double sink) {
+  template <class Init>
+  Box(GranularDissipation scheme, int n, double sink, Init init)
+      : grid(Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {0.01, 0.01, 0}, 1)), store(grid) {
     for (auto& f : bc.face) f.type = BcType::periodic;
     GranularOptions o;
     o.material = bead_material();
@@ -59,13 +62,29 @@ struct Box {
     }
     const View rho = store["rho"].view(), T = store["T"].view();
     for (int j = 0; j < grid.n[1]; ++j)
-      for (int i = 0; i < grid.n[0]; ++i) {
-        rho(i, j) = rho0;
-        T(i, j) = T0;
-      }
+      for (int i = 0; i < grid.n[0]; ++i) init(i, j, rho(i, j), T(i, j));
     beads->prepare();
   }
+  // A uniform box.
+  Box(GranularDissipation scheme, double rho0, double T0, double sink)
+      : Box(scheme, 4, sink, [=](int, int, double& rho, double& T) {
+          rho = rho0;
+          T = T0;
+        }) {}
   double volume() const { return 0.01 * 0.01; }
+  // One step, committed: the thermal energy before and after, and the step's ledger.
+  struct Stepped {
+    double E0, E1;
+    TemperatureLedger ledger;
+  };
+  Stepped step(double dt) {
+    const double E0 = thermal_energy(grid, store);
+    beads->step(dt);
+    REQUIRE(beads->candidate_problem().empty());
+    REQUIRE(beads->last_stats().converged);
+    beads->commit();
+    return {E0, thermal_energy(grid, store), beads->last_stats().temperature};
+  }
 };
 
 }  // namespace
@@ -75,12 +94,7 @@ TEST_CASE("granular.temperature_ledger_books_the_exponential_steps_own_cooling")
   const double rho0 = 1000.0, T0 = 1e-2, eps = granular::transport(m, rho0, T0).eps;
   const double dt = 3.0 / eps;  // eps dt = 3 at the start
   Box box(GranularDissipation::implicit_exponential, rho0, T0, 0.0);
-  const double E0 = thermal_energy(box.grid, box.store);
-  box.beads->step(dt);
-  REQUIRE(box.beads->candidate_problem().empty());
-  box.beads->commit();
-  const double E1 = thermal_energy(box.grid, box.store);
-  const TemperatureLedger& L = box.beads->last_stats().temperature;
+  const auto [E0, E1, L] = box.step(dt);
   const double T1 = box.store["T"].cview()(1, 1);
   MESSAGE("eps dt = 3: T " << T0 << " -> " << T1 << ", thermal energy lost " << E0 - E1 << " J/m, ledger " << L.dissipated);
   CHECK(L.heated == 0.0);
@@ -98,12 +112,7 @@ TEST_CASE("granular.temperature_ledger_splits_the_explicit_update_by_its_rates")
   const double rho0 = 1000.0, T0 = 1e-2, k = 40.0, eps = granular::transport(m, rho0, T0).eps;
   const double dt = 0.2 / (eps + k);
   Box box(GranularDissipation::explicit_update, rho0, T0, k);
-  const double E0 = thermal_energy(box.grid, box.store);
-  box.beads->step(dt);
-  REQUIRE(box.beads->candidate_problem().empty());
-  box.beads->commit();
-  const double E1 = thermal_energy(box.grid, box.store);
-  const TemperatureLedger& L = box.beads->last_stats().temperature;
+  const auto [E0, E1, L] = box.step(dt);
   MESSAGE("eps " << eps << " 1/s, sink " << k << " 1/s: dissipated " << L.dissipated << ", sunk " << L.sunk << " J/m");
   CHECK(L.dissipated == test::near(1.5 * rho0 * eps * T0 * dt * box.volume()).epsilon(1e-10));
   CHECK(L.sunk == test::near(1.5 * rho0 * k * T0 * dt * box.volume()).epsilon(1e-10));
@@ -178,48 +187,32 @@ TEST_CASE("granular.temperature_ledger_splits_each_cells_removal_under_conductio
   // solve balanced, or split the domain's total instead of each cell's, is off by percents here.
   const granular::Material m = bead_material();
   const int n = 8;
-  const double L = 0.01, k = 30.0, T_floor = 1e-14;
+  const double k = 30.0, T_floor = 1e-14;  // (the Box's floor)
   for (const auto scheme : {GranularDissipation::explicit_update, GranularDissipation::implicit_exponential}) {
     const bool implicit = scheme == GranularDissipation::implicit_exponential;
     CAPTURE(implicit);
-    const Grid grid = Grid::make(Geometry::cartesian2, {n, n, 1}, {0, 0, 0}, {L, L, 0}, 1);
-    FieldStore store(grid);
-    BoundarySet bc;
-    for (auto& f : bc.face) f.type = BcType::periodic;
-    GranularOptions o;
-    o.material = m;
-    o.dissipation = scheme;
-    o.T_floor = T_floor;
-    o.solver.pcg = true;
-    o.solver.tol = 1e-13;
-    GranularStepper beads(store, bc, o);
-    store.add("sink", "1/s");
-    const View sink = store["sink"].view(), rho = store["rho"].view(), T = store["T"].view();
     const double P0 = granular::pressure(m, 1000.0, 1e-3);
-    double rate_max = 0;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        sink(i, j) = k;
-        T(i, j) = 1e-3 * (1.0 + 0.6 * std::sin(2.0 * 3.14159265358979 * (i + 0.5) / n) * std::cos(2.0 * 3.14159265358979 * (j + 0.5) / n));
-        double lo = 100.0, hi = 1290.0;  // P(rho, T) = P0, below rho_co (no yield pressure)
-        for (int it = 0; it < 200; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (granular::pressure(m, mid, T(i, j)) < P0 ? lo : hi) = mid;
-        }
-        rho(i, j) = 0.5 * (lo + hi);
-        rate_max = std::max(rate_max, granular::transport(m, rho(i, j), T(i, j)).eps + k);
+    Box box(scheme, n, k, [&](int i, int j, double& rho, double& T) {
+      T = 1e-3 * (1.0 + 0.6 * std::sin(2.0 * 3.14159265358979 * (i + 0.5) / n) * std::cos(2.0 * 3.14159265358979 * (j + 0.5) / n));
+      double lo = 100.0, hi = 1290.0;  // P(rho, T) = P0, below rho_co (no yield pressure)
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (granular::pressure(m, mid, T) < P0 ? lo : hi) = mid;
       }
-    beads.set_temperature_sink("sink");
-    beads.prepare();
-    const double dt = (implicit ? 3.0 : 0.5) / rate_max;
+      rho = 0.5 * (lo + hi);
+    });
+    const Grid& grid = box.grid;
+    const FieldStore& store = box.store;
+    double rate_max = 0;
     std::vector<double> T0(std::size_t(n * n));
     for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) T0[std::size_t(j * n + i)] = T(i, j);
-    beads.step(dt);
-    REQUIRE(beads.candidate_problem().empty());
-    REQUIRE(beads.last_stats().converged);
-    beads.commit();
-    const TemperatureLedger& led = beads.last_stats().temperature;
+      for (int i = 0; i < n; ++i) {
+        const double rho = store["rho"].cview()(i, j), T = store["T"].cview()(i, j);
+        rate_max = std::max(rate_max, granular::transport(m, rho, T).eps + k);
+        T0[std::size_t(j * n + i)] = T;
+      }
+    const double dt = (implicit ? 3.0 : 0.5) / rate_max;
+    const TemperatureLedger led = box.step(dt).ledger;
     const ConstView T1 = store["T"].cview(), r = store["rho"].cview();
     double dissipated = 0, sunk = 0, conducted = 0, speed = 0;
     for (int j = 0; j < n; ++j)
