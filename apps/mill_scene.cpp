@@ -324,7 +324,7 @@ class MillModel final : public Model {
     return {{"t", t_now_}, {"energy0", energy0_}, {"work", work_}, {"dissipated_f", diss_f_}, {"dissipated_g", diss_g_},
             {"dissipated_d", diss_d_}, {"unconverged", double(unconverged_)}, {"energy_out", energy_out_}, {"mass_in", mass_in_},
             {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
-            {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}, {"work_true_stress", work_true_}};
+            {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}, {"work_laplacian_flux", work_laplacian_}};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
@@ -344,7 +344,7 @@ class MillModel final : public Model {
     get("window_time", window_time_);
     get("buoyancy_work", buoyancy_work_);
     get("floor_heat", floor_heat_);
-    get("work_true_stress", work_true_);
+    get("work_laplacian_flux", work_laplacian_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -434,7 +434,7 @@ class MillModel final : public Model {
     after_commit();
     const Rates now = rates();
     work_ += 0.5 * (last_.power + now.power) * dt_;
-    work_true_ += 0.5 * (last_.power_true + now.power_true) * dt_;
+    work_laplacian_ += 0.5 * (last_.power_laplacian + now.power_laplacian) * dt_;
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
     // The beads' dissipation and the liquid's damping of their fluctuations as the temperature
     // step removed them (its ledger), and the heat its floor added: a trapezoid of 3/2 rho eps T
@@ -498,9 +498,9 @@ class MillModel final : public Model {
       const double dE = last.energy - mid.energy, F = last.energy_out - mid.energy_out, B = last.buoyancy_work - mid.buoyancy_work,
                    Q = last.floor_heat - mid.floor_heat;
       r.push_back({"power_mean_second_half", W / span, "W"});
-      // The power the rotor's faces give with the wall's own traction tau_rtheta on the radial
-      // ones instead of the Laplacian flux (a diagnostic: docs/mill.md, what the residual is net of).
-      r.push_back({"power_true_stress_second_half", (last.work_true - mid.work_true) / span, "W"});
+      // The power the rotor's faces would give with the Laplacian flux mu dw/dr on the radial ones
+      // instead of the wall's traction (a diagnostic: docs/mill.md, the shaft's traction).
+      r.push_back({"power_laplacian_flux_second_half", (last.work_laplacian - mid.work_laplacian) / span, "W"});
       // How steady the power is there: the change between the window's halves and the batch
       // means' standard error (ten batches), both over the mean (core/window_rate.hpp).
       std::vector<double> ts, ws;
@@ -567,7 +567,7 @@ class MillModel final : public Model {
  private:
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
-    double power_true = 0;  // with tau_rtheta on the rotor's radial faces [W]
+    double power_laplacian = 0;  // with the Laplacian flux mu dw/dr on the rotor's radial faces [W] (a diagnostic)
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
@@ -577,7 +577,7 @@ class MillModel final : public Model {
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
     double buoyancy_work;
     double floor_heat;  // the heat the beads' temperature floor added [J]
-    double work_true;   // the shaft's work with tau_rtheta on the rotor's radial faces [J]
+    double work_laplacian;  // the shaft's work with the Laplacian flux on the rotor's radial faces [J] (a diagnostic)
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -744,9 +744,12 @@ class MillModel final : public Model {
     });
   }
 
-  // The rotor's torque and power from the wall stresses of both phases on its faces (the
-  // half-cell coupling mu / (h / 2) the viscous operators use, so that power and dissipation
-  // belong to the same discrete identity), and the fluid's viscous dissipation rate.
+  // The rotor's torque and power from the wall stresses of both phases on its faces: on a radial
+  // face the wall's traction tau_rtheta = mu r d(w/r)/dr (viscous::swirl_wall_traction), on an
+  // axial one tau_ztheta = mu dw/dz, each over the half cell mu / (h / 2) the viscous operators
+  // couple the wall with. (The Laplacian flux mu dw/dr, the implicit solve's split, is not the
+  // wall's traction: it misses mu w / r, 3 % of the closed chamber's power; kept as a diagnostic,
+  // power_laplacian.) And the fluid's viscous dissipation rate.
   Rates rates() const {
     Rates out;
     const Grid& g = grid_;
@@ -763,6 +766,7 @@ class MillModel final : public Model {
     const double floor = beads_->options().rho_floor;
     auto solid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)]; };
     auto rotor = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && rotor_[g.cell_index(i, j, 0)]; };
+    double rotor_hoop_f = 0.0;  // the fluid's mu w / r part of its radial faces' power [W]
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         if (solid(i, j)) continue;
@@ -773,18 +777,18 @@ class MillModel final : public Model {
             if (!rotor(ni, nj)) continue;
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
-            const double kf = mu_face(i, j, ni, nj) * A / (0.5 * g.h[d]), kb = eta_b * A / (0.5 * g.h[d]);
-            // The force on each phase, k (u_wall - u); the rotor feels its opposite: torque r F back.
-            const double Ff = kf * (wall - wf(i, j, 0)), Fb = kb * (wall - wb(i, j, 0));
+            const double muf = mu_face(i, j, ni, nj), half = 0.5 * g.h[d];
+            // The Laplacian flux's force on each phase, mu (u_wall - u) / (h / 2) A.
+            const double Lf = muf * A / half * (wall - wf(i, j, 0)), Lb = eta_b * A / half * (wall - wb(i, j, 0));
+            // The wall's traction's: the same on an axial face.
+            const double Ff = d == 0 ? A * viscous::swirl_wall_traction(muf, wall, wf(i, j, 0), half, rf, side == 0) : Lf;
+            const double Fb = d == 0 ? A * viscous::swirl_wall_traction(eta_b, wall, wb(i, j, 0), half, rf, side == 0) : Lb;
+            // The rotor feels the opposite force: torque r F back.
             out.torque_f -= Ff * rf;
             out.torque_b -= Fb * rf;
             out.power += (Ff + Fb) * wall;
-            // The same with the wall's own traction tau_rtheta on a radial face (a diagnostic: the
-            // momentum's energy identity, and so the balance, has the Laplacian flux; docs/mill.md).
-            const double Ft = d == 0 ? A * (viscous::swirl_wall_traction(mu_face(i, j, ni, nj), wall, wf(i, j, 0), 0.5 * g.h[d], rf, side == 0) +
-                                            viscous::swirl_wall_traction(eta_b, wall, wb(i, j, 0), 0.5 * g.h[d], rf, side == 0))
-                                     : Ff + Fb;
-            out.power_true += Ft * wall;
+            out.power_laplacian += (Lf + Lb) * wall;
+            rotor_hoop_f += (Ff - Lf) * wall;
           }
       }
     // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
@@ -827,7 +831,12 @@ class MillModel final : public Model {
             }
           }
       }
-    out.visc_f = visc;
+    // Its energy identity with the Laplacian flux books mu (|grad u|^2 + (u^2 + w^2) / r^2) above
+    // against the Laplacian power; the true dissipation mu (dw/dr - w/r)^2 + ... differs from that
+    // by -(1/r) d(mu w^2)/dr (constant mu), whose integral is the walls' mu w_wall^2 A / r_f: the
+    // rotor's part of the power that the Laplacian flux misses, so that the fluid books its own
+    // power whichever traction is used. (The beads' heating is the true 2 eta kappa:kappa.)
+    out.visc_f = visc + rotor_hoop_f;
     out.outflux = outflux();
     // (The beads' dissipation and the liquid's damping of their fluctuations are booked from the
     // temperature step's ledger in commit(), not from the state.)
@@ -1020,13 +1029,13 @@ class MillModel final : public Model {
             dt_ > 0 && t > 0 ? beads_->last_stats().temperature.dissipated / dt_ : 0.0,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
-            buoyancy_work_, floor_heat_, work_true_};
+            buoyancy_work_, floor_heat_, work_laplacian_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean,buoyancy_work,floor_heat,work_true_stress\n";
+           "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1037,7 +1046,7 @@ class MillModel final : public Model {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
-                                 r.buoyancy_work, r.floor_heat, r.work_true};
+                                 r.buoyancy_work, r.floor_heat, r.work_laplacian};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1073,7 +1082,7 @@ class MillModel final : public Model {
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
-  double work_true_ = 0;      // [J] (Rates::power_true)
+  double work_laplacian_ = 0;  // [J] (Rates::power_laplacian)
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
   bool rtd_ = false;

@@ -343,17 +343,16 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
-  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1035 W). Masses to
+  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1069 W). Masses to
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
-  // and thermal energy) over the second half leaves 3.5 % unaccounted at this grid (the schemes'
-  // own dissipation: docs/mill.md has the grid study; with the beads' momentum carried upwind
-  // instead of van Leer's reconstruction, mill.bead_transport = "upwind", 6.0 %). The beads'
-  // dissipation is booked as the temperature step removed it (its ledger): booked as a trapezoid
-  // of 3/2 rho eps T at the step's ends, as until 2026-12-22, the residual was 4.6 %, outside the
-  // bounds below. The issue's 1 % is not met; the check bounds it and its sign (no energy made).
-  // With the beads heated by their cell-centred strain rate (mill.granular_heating = "cells")
-  // instead of the kinetic energy their momentum loses face by face, 18.7 % stays open: the
-  // central differences see half the velocity's jump at the disks' rims.
+  // and thermal energy) over the second half leaves 6.5 % unaccounted at this grid (the schemes'
+  // own dissipation: docs/mill.md has the grid study). The issue's 1 % is not met; the check
+  // bounds it and its sign (no energy made). The torque from the Laplacian flux mu dw/dr on the
+  // rotor's radial faces instead of the wall's traction tau_rtheta, as until 2026-12-24, left
+  // 3.5 %, below the bounds (the beads' heating is the true 2 eta kappa:kappa, their power was
+  // not: the two errors cancelled in part). With the beads heated by their cell-centred strain rate
+  // (mill.granular_heating = "cells") instead of the kinetic energy their momentum loses face by
+  // face, 21 % stays open: the central differences see half the velocity's jump at the disks' rims.
   const slurry::test::Ran r = run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0"}, "spin");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-13);
@@ -363,14 +362,14 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("2000 rpm: power " << P << " W, torque " << r.results.at("torque") << " N m; energy balance residual " << res
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
-  CHECK(P == test::near(1035.0).epsilon(0.1));
-  // With the wall's own traction tau_rtheta on the rotor's radial faces the power is higher than
-  // the Laplacian flux's (the beads' rims and shaft; kernels/viscous_kernels.hpp
-  // swirl_wall_traction, verified on Couette flow). A diagnostic: the balance has the Laplacian's.
-  const double P_true = r.results.at("power_true_stress_second_half");
-  MESSAGE("power with tau_rtheta on the radial faces " << P_true << " W, " << P_true / P - 1.0 << " above");
-  CHECK(P_true / P - 1.0 > 0.02);
-  CHECK(P_true / P - 1.0 < 0.05);
+  CHECK(P == test::near(1069.0).epsilon(0.1));
+  // The Laplacian flux would give a power 3.2 % lower (the beads' rims and shaft: it misses
+  // mu w / r of the traction, kernels/viscous_kernels.hpp swirl_wall_traction, verified on
+  // Couette flow); summary.csv keeps it as a diagnostic. Fails if the torque is the Laplacian's.
+  const double P_lap = r.results.at("power_laplacian_flux_second_half");
+  MESSAGE("power with the Laplacian flux on the radial faces " << P_lap << " W, " << 1.0 - P_lap / P << " below");
+  CHECK(1.0 - P_lap / P > 0.02);
+  CHECK(1.0 - P_lap / P < 0.05);
   // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
   // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
   // -3.9 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
@@ -380,19 +379,19 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("power drift between the window's halves " << drift << ", batch means' standard error "
                                                      << r.results.at("power_batch_sem_second_half"));
   CHECK(std::fabs(drift) < 0.06);
-  CHECK(res > 0.025);
-  CHECK(res < 0.042);
+  CHECK(res > 0.055);
+  CHECK(res < 0.075);
   if (!SLURRY_SANITIZED) {  // (the repeat with the cell heating: Release only)
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
   REQUIRE(cells.outcome.code == 0);
   MESSAGE("with the cell-centred heating: power " << cells.results.at("power_mean_second_half") << " W, residual "
                                                   << cells.results.at("energy_balance_second_half"));
-  CHECK(cells.results.at("energy_balance_second_half") > 0.16);
-  CHECK(cells.results.at("energy_balance_second_half") < 0.192);  // (the trapezoid booking's 19.4 % fails)
+  CHECK(cells.results.at("energy_balance_second_half") > 0.19);
+  CHECK(cells.results.at("energy_balance_second_half") < 0.23);
   // With the liquid damping the beads' fluctuations (mill.fluctuation_damping) about half the power
   // goes through the damping, booked with the drag from the temperature step's ledger: measured
-  // 748 W, residual 2.7 %, the drag's share (the damping's with it) 49 %. Unbooked, the residual
+  // 764 W, residual 4.7 %, the drag's share (the damping's with it) 49 %. Unbooked, the residual
   // would be some 35 %.
   const slurry::test::Ran damped =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.fluctuation_damping=true"}, "spin_damped");
@@ -400,8 +399,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("with the fluctuation damping: power " << damped.results.at("power_mean_second_half") << " W, residual "
                                                  << damped.results.at("energy_balance_second_half") << ", drag's share "
                                                  << damped.results.at("dissipation_share_drag"));
-  CHECK(damped.results.at("energy_balance_second_half") > 0.015);
-  CHECK(damped.results.at("energy_balance_second_half") < 0.04);
+  CHECK(damped.results.at("energy_balance_second_half") > 0.035);
+  CHECK(damped.results.at("energy_balance_second_half") < 0.06);
   CHECK(damped.results.at("dissipation_share_drag") > 0.4);
   CHECK(damped.results.at("dissipation_share_drag") < 0.6);
   }
