@@ -520,6 +520,17 @@ class MillModel final : public Model {
       r.push_back({"dissipation_share_fluid", D > 0 ? (last.diss_f - mid.diss_f) / D : 0.0, "1"});
       r.push_back({"dissipation_share_granular", D > 0 ? (last.diss_g - mid.diss_g) / D : 0.0, "1"});
       r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
+      // The angular momentum's balance there: the rotor's and the housing's angular impulses on
+      // the phases (trapezoids over the steps, as the work) against the change of theirs.
+      double J_rotor = 0, J_stator = 0;
+      for (std::size_t q = half + 1; q < series_.size(); ++q) {
+        const double dt = series_[q].t - series_[q - 1].t;
+        J_rotor -= 0.5 * (series_[q].torque_f + series_[q].torque_b + series_[q - 1].torque_f + series_[q - 1].torque_b) * dt;
+        J_stator += 0.5 * (series_[q].torque_stator + series_[q - 1].torque_stator) * dt;
+      }
+      r.push_back({"torque_stator_mean_second_half", J_stator / span, "N m"});
+      r.push_back({"angular_momentum_balance_second_half",
+                   J_rotor != 0 ? (J_rotor + J_stator - (last.angular_momentum - mid.angular_momentum)) / J_rotor : 0.0, "1"});
     }
     r.push_back({"work", last.work, "J"});
     r.push_back({"energy_initial", energy0_, "J"});
@@ -568,16 +579,19 @@ class MillModel final : public Model {
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
     double power_laplacian = 0;  // with the Laplacian flux mu dw/dr on the rotor's radial faces [W] (a diagnostic)
+    double torque_stator = 0;    // the torque the housing (walls at rest, both phases) exerts on the phases [N m]
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
-  static constexpr int columns = 30;
+  static constexpr int columns = 32;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
     double buoyancy_work;
     double floor_heat;  // the heat the beads' temperature floor added [J]
     double work_laplacian;  // the shaft's work with the Laplacian flux on the rotor's radial faces [J] (a diagnostic)
+    double torque_stator;     // the housing's torque on the phases [N m]
+    double angular_momentum;  // both phases' [N m s]
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -791,6 +805,24 @@ class MillModel final : public Model {
             rotor_hoop_f += (Ff - Lf) * wall;
           }
       }
+    // The housing's torque on the phases: its walls at rest (the chamber's wall and floor, the
+    // wall ring's solids) pull each phase's swirl back over the same half cell (at w = 0 the
+    // traction is the Laplacian flux). With the rotor's it closes the angular momentum's balance.
+    const Boundaries bw = boundaries();
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (solid(i, j)) continue;
+        const double eta_b = std::min(1.0, rho(i, j, 0) / floor) * granular::transport(m, rho(i, j, 0), T(i, j, 0)).eta;
+        for (int d = 0; d < 2; ++d)
+          for (int side = 0; side < 2; ++side) {
+            const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1];
+            if (outside ? !bw.takes_wall(2 * d + side, 2) : !(solid(ni, nj) && !rotor(ni, nj))) continue;
+            const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
+            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), half = 0.5 * g.h[d];
+            out.torque_stator -= (mu_face(i, j, ni, nj) * wf(i, j, 0) + eta_b * wb(i, j, 0)) * A / half * rf;
+          }
+      }
     // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
     // part with the hoop term; the transposed gradient is a boundary term for constant mu).
     const ConstView open = store_["f_fluid"].view(), mu = store_["f_mu"].view();
@@ -967,6 +999,7 @@ class MillModel final : public Model {
 
   struct Energy {
     double ke_f, ke_b, pe, thermal, bead_mass, suspension, air, rho_max;
+    double angular_momentum;  // sum of r (rho_f w_f + rho_b w_b) V of both phases [N m s]
     double total() const { return ke_f + ke_b + pe + thermal; }
   };
   Energy energy_parts() const {
@@ -977,17 +1010,16 @@ class MillModel final : public Model {
     const ConstView bu = store_["b_u"].view(), bv = store_["b_v"].view(), bw = store_["b_w"].view();
     const double gz = g_;
     struct Acc {
-      double v[8];
+      double v[9];
     };
     const Acc s = parallel_reduce(
-        "mill_energy", cell_box(g.n), Acc{{0, 0, 0, 0, 0, 0, 0, 0}},
+        "mill_energy", cell_box(g.n), Acc{{0, 0, 0, 0, 0, 0, 0, 0, 0}},
         [](Acc x, Acc y) {
-          for (int q = 0; q < 7; ++q) x.v[q] += y.v[q];
-          x.v[7] = std::max(x.v[7], y.v[7]);
+          for (int q = 0; q < 9; ++q) x.v[q] = q == 7 ? std::max(x.v[q], y.v[q]) : x.v[q] + y.v[q];
           return x;
         },
         [=](int i, int j, int k) {
-          Acc o{{0, 0, 0, 0, 0, 0, 0, 0}};
+          Acc o{{0, 0, 0, 0, 0, 0, 0, 0, 0}};
           if (open(i, j, k) < 0.5) return o;
           const double V = g.cell_volume(i, j, k), z = g.centre(1, j), r = rb(i, j, k);
           o.v[0] = 0.5 * rf(i, j, k) * V * (fu(i, j, k) * fu(i, j, k) + fv(i, j, k) * fv(i, j, k) + fw(i, j, k) * fw(i, j, k));
@@ -998,9 +1030,10 @@ class MillModel final : public Model {
           o.v[5] = a(i, j, k) * V;
           o.v[6] = (1.0 - a(i, j, k)) * V;
           o.v[7] = r;
+          o.v[8] = g.centre(0, i) * (rf(i, j, k) * fw(i, j, k) + r * bw(i, j, k)) * V;
           return o;
         });
-    return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7]};
+    return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7], s.v[8]};
   }
   double energy() const { return energy_parts().total(); }
   // The largest speed (all three components) of the fluid and of the beads (cells holding more
@@ -1029,13 +1062,13 @@ class MillModel final : public Model {
             dt_ > 0 && t > 0 ? beads_->last_stats().temperature.dissipated / dt_ : 0.0,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
-            buoyancy_work_, floor_heat_, work_laplacian_};
+            buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux\n";
+           "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1046,7 +1079,7 @@ class MillModel final : public Model {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
-                                 r.buoyancy_work, r.floor_heat, r.work_laplacian};
+                                 r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1062,7 +1095,7 @@ class MillModel final : public Model {
       double v[columns];
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }

@@ -418,6 +418,39 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(r.results.at("bead_rho_max_over_rho_cp") < 1.0);
 }
 
+TEST_CASE("mill.shafts_torque_is_the_angular_momentum_the_liquid_takes_to_the_housing") {
+  // The suspension alone (no beads, no disks, no air: filled to the lid) in Stokes flow (200 Pa s,
+  // 200 rpm, Re ~ 0.1), steady from 0.05 s: the shaft's torque on the liquid is what the housing
+  // (wall and floor) takes back. The split viscous operator div(mu grad w) - mu w / r^2 conserves
+  // r w exactly (for constant mu) with the wall's traction tau_rtheta = mu r d(w/r)/dr as its flux
+  // on a radial face; the Laplacian flux mu dw/dr misses mu w / r there, 45 % of the torque of
+  // Couette flow at this radius ratio. Measured: both balances close to 3e-8; the Laplacian
+  // power is 19.5 W against 35.4 W.
+  const slurry::test::Ran r =
+      run_mill({"mill.throughput=0", "mill.bead_filling=0", "mill.disk_heights=[]", "mill.suspension_level=0.2",
+                "mill.suspension_viscosity=200", "mill.rpm=200", "mill.ramp_time=0.01", "time.t_end=0.1", "output.interval=0"},
+               "stokes");
+  REQUIRE(r.outcome.code == 0);
+  const double T = r.results.at("torque"), P = r.results.at("power_mean_second_half");
+  const double L = r.results.at("angular_momentum_balance_second_half"), E = r.results.at("energy_balance_second_half");
+  MESSAGE("Stokes mill: torque " << T << " N m, housing " << r.results.at("torque_stator_mean_second_half") << " N m; power " << P
+                                 << " W (Laplacian flux " << r.results.at("power_laplacian_flux_second_half")
+                                 << " W); angular momentum balance " << L << ", energy balance " << E);
+  CHECK(std::fabs(L) < 1e-6);
+  // The fluid's books: its dissipation booked with the rotor's mu w_wall^2 A / r_f (without it the
+  // balance would miss 45 %).
+  CHECK(std::fabs(E) < 1e-6);
+  CHECK(r.results.at("power_laplacian_flux_second_half") < 0.6 * P);
+  // Circular Couette flow between the shaft (12 mm) and the wall (50 mm) over the height 0.2 m
+  // would need 4 pi mu H Omega R1^2 R2^2 / (R2^2 - R1^2) = 1.609 N m; the floor brakes the
+  // liquid too (measured 1.690 N m, 5 % more). Torque on the rotor: negative.
+  const double pi = 3.14159265358979, omega = 200.0 * 2.0 * pi / 60.0, R1 = 0.012, R2 = 0.05;
+  const double couette = 4.0 * pi * 200.0 * 0.2 * omega * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
+  CHECK(-T > couette);
+  CHECK(-T < 1.1 * couette);
+  CHECK(P == test::near(-T * omega).epsilon(1e-6));
+}
+
 TEST_CASE("mill.feed_leaves_through_the_screen_and_the_screen_holds_every_bead") {
   // 100 kg/h through the floor for 0.1 s at 2000 rpm: the screen passes exactly what the floor
   // feeds (the air above is a sealed cushion: the only other way out), the suspension inside
