@@ -522,15 +522,20 @@ class MillModel final : public Model {
       r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
       // The angular momentum's balance there: the rotor's and the housing's angular impulses on
       // the phases (trapezoids over the steps, as the work) against the change of theirs.
-      double J_rotor = 0, J_stator = 0;
+      double J_rotor = 0, J_stator = 0, W_empty = 0;
       for (std::size_t q = half + 1; q < series_.size(); ++q) {
         const double dt = series_[q].t - series_[q - 1].t;
+        W_empty += 0.5 * (series_[q].power_partly_empty + series_[q - 1].power_partly_empty) * dt;
         J_rotor -= 0.5 * (series_[q].torque_f + series_[q].torque_b + series_[q - 1].torque_f + series_[q - 1].torque_b) * dt;
         J_stator += 0.5 * (series_[q].torque_stator + series_[q - 1].torque_stator) * dt;
       }
       r.push_back({"torque_stator_mean_second_half", J_stator / span, "N m"});
-      r.push_back({"angular_momentum_balance_second_half",
-                   J_rotor != 0 ? (J_rotor + J_stator - (last.angular_momentum - mid.angular_momentum)) / J_rotor : 0.0, "1"});
+      // (A closed mill's: a fed one's feed and screen carry angular momentum, not booked.)
+      if (wall_cols_ == 0)
+        r.push_back({"angular_momentum_balance_second_half",
+                     J_rotor != 0 ? (J_rotor + J_stator - (last.angular_momentum - mid.angular_momentum)) / J_rotor : 0.0, "1"});
+      // The share of the shaft's work done on partly empty cells' beads (Rates::power_partly_empty).
+      r.push_back({"power_partly_empty_second_half", W != 0 ? W_empty / W : 0.0, "1"});
     }
     r.push_back({"work", last.work, "J"});
     r.push_back({"energy_initial", energy0_, "J"});
@@ -580,10 +585,14 @@ class MillModel final : public Model {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
     double power_laplacian = 0;  // with the Laplacian flux mu dw/dr on the rotor's radial faces [W] (a diagnostic)
     double torque_stator = 0;    // the torque the housing (walls at rest, both phases) exerts on the phases [N m]
+    // The part of the beads' power that goes into partly empty cells beside the rotor, (1 - rho /
+    // rho_floor) F u_wall [W]: their momentum moves the inertia rho_floor, so the beads there take
+    // only rho / rho_floor of the force's momentum and work (docs/mill.md, known limits).
+    double power_partly_empty = 0;
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
   };
-  static constexpr int columns = 32;
+  static constexpr int columns = 33;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
@@ -592,6 +601,7 @@ class MillModel final : public Model {
     double work_laplacian;  // the shaft's work with the Laplacian flux on the rotor's radial faces [J] (a diagnostic)
     double torque_stator;     // the housing's torque on the phases [N m]
     double angular_momentum;  // both phases' [N m s]
+    double power_partly_empty;  // Rates::power_partly_empty [W]
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -784,7 +794,7 @@ class MillModel final : public Model {
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         if (solid(i, j)) continue;
-        const double eta_b = std::min(1.0, rho(i, j, 0) / floor) * granular::transport(m, rho(i, j, 0), T(i, j, 0)).eta;
+        const double fill = std::min(1.0, rho(i, j, 0) / floor), eta_b = fill * granular::transport(m, rho(i, j, 0), T(i, j, 0)).eta;
         for (int d = 0; d < 2; ++d)
           for (int side = 0; side < 2; ++side) {
             const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
@@ -802,6 +812,7 @@ class MillModel final : public Model {
             out.torque_b -= Fb * rf;
             out.power += (Ff + Fb) * wall;
             out.power_laplacian += (Lf + Lb) * wall;
+            out.power_partly_empty += (1.0 - fill) * Fb * wall;
             rotor_hoop_f += (Ff - Lf) * wall;
           }
       }
@@ -816,11 +827,14 @@ class MillModel final : public Model {
         for (int d = 0; d < 2; ++d)
           for (int side = 0; side < 2; ++side) {
             const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
-            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1];
-            if (outside ? !bw.takes_wall(2 * d + side, 2) : !(solid(ni, nj) && !rotor(ni, nj))) continue;
+            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1], housing = !outside && solid(ni, nj) && !rotor(ni, nj);
+            // (Each phase's own walls: at the screen the beads meet a wall the liquid passes.)
+            const bool fluid_wall = outside ? bw.takes_wall(2 * d + side, 2) : housing;
+            const bool bead_wall = outside ? bbc_.face[std::size_t(2 * d + side)].type == BcType::no_slip : housing;
+            if (!fluid_wall && !bead_wall) continue;
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
             const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), half = 0.5 * g.h[d];
-            out.torque_stator -= (mu_face(i, j, ni, nj) * wf(i, j, 0) + eta_b * wb(i, j, 0)) * A / half * rf;
+            out.torque_stator -= ((fluid_wall ? mu_face(i, j, ni, nj) * wf(i, j, 0) : 0.0) + (bead_wall ? eta_b * wb(i, j, 0) : 0.0)) * A / half * rf;
           }
       }
     // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
@@ -1062,13 +1076,13 @@ class MillModel final : public Model {
             dt_ > 0 && t > 0 ? beads_->last_stats().temperature.dissipated / dt_ : 0.0,
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
-            buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum};
+            buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum, q.power_partly_empty};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
-           "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum\n";
+           "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum,power_partly_empty\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1079,7 +1093,7 @@ class MillModel final : public Model {
       const double v[columns] = {r.t, r.omega, r.torque_f, r.torque_b, r.power, r.ke_f, r.ke_b, r.pe, r.thermal, r.energy, r.visc_f,
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
-                                 r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum};
+                                 r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum, r.power_partly_empty};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1095,7 +1109,7 @@ class MillModel final : public Model {
       double v[columns];
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
-                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31]});
+                         v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31], v[32]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
