@@ -16,6 +16,7 @@
 #include "core/diagnostics.hpp"
 #include "core/parallel.hpp"
 #include "kernels/mixture.hpp"
+#include "kernels/viscous_kernels.hpp"
 #include "solvers/ns_stepper.hpp"
 
 namespace slurry {
@@ -926,11 +927,12 @@ class NsModel final : public Model {
             } else {
               continue;
             }
-            // tau_r_theta = mu r d(u_theta / r)/dr on an r face: the -u_theta / r part is the wall's
-            // (solid-body rotation pulls on nothing); tau_z_theta = mu du_theta/dz on a z face.
-            double tau = 2.0 * (wc - wall) / g.h[d];
-            if (d == 0) tau += (side ? 1.0 : -1.0) * wall / rf;
-            const double t = mu_f[d](fi, fj, 0) * tau * A * rf;
+            // tau_r_theta = mu r d(u_theta / r)/dr on an r face (solid-body rotation pulls on
+            // nothing), tau_z_theta = mu du_theta/dz on a z face: the wall's traction on the cell,
+            // whose opposite the fluid exerts on the wall.
+            const double mu = mu_f[d](fi, fj, 0), half = 0.5 * g.h[d];
+            const double on_cell = d == 0 ? viscous::swirl_wall_traction(mu, wall, wc, half, rf, side == 0) : mu * (wall - wc) / half;
+            const double t = -on_cell * A * rf;
             out.on[std::size_t(slot)] += t;
             out.power[std::size_t(slot)] -= t / rf * wall;  // the force t / r_f on a wall moving at u_wall
             if (slot == 6 && d == 1) out.on[7] += t;

@@ -128,9 +128,10 @@ inline double transpose_part(const Grid& g, const FaceMu& mu, const ConstView* u
 // The swirl's traction on a cell from a no-slip wall across one of its radial faces, r = r_face,
 // the wall turning at w_wall there and the cell's centre half_h away (wall_below: the wall is on
 // the cell's low-r side, a shaft or a disk's rim): tau_rtheta = mu r d(w/r)/dr = mu (dw/dr - w/r),
-// dw/dr one-sided over the half cell. The force per unit area along theta on the cell [Pa]. The
-// Laplacian flux mu dw/dr alone, the viscous operator's split (its -mu w / r^2 hoop term holds the
-// rest), misses mu w_wall / r_face: at a rotor's face the torque it gives is not the wall's.
+// dw/dr one-sided over the half cell. The force per unit area along theta on the cell [Pa]; its
+// r_face A times is the angular momentum the split operator div(mu grad w) - mu w / r^2 takes in
+// through the face (exactly, for constant mu). The Laplacian flux mu dw/dr alone misses
+// mu w_wall / r_face (the hoop term holds the rest): the torque it gives is not the wall's.
 inline double swirl_wall_traction(double mu, double w_wall, double w_cell, double half_h, double r_face, bool wall_below) noexcept {
   const double laplacian = mu * (w_wall - w_cell) / half_h;
   return wall_below ? laplacian + mu * w_wall / r_face : laplacian - mu * w_wall / r_face;
