@@ -534,7 +534,7 @@ class MillModel final : public Model {
       if (wall_cols_ == 0)
         r.push_back({"angular_momentum_balance_second_half",
                      J_rotor != 0 ? (J_rotor + J_stator - (last.angular_momentum - mid.angular_momentum)) / J_rotor : 0.0, "1"});
-      // The share of the shaft's work done on partly empty cells' beads (Rates::power_partly_empty).
+      // The share of the shaft's work done on the beads of partly empty cells (Rates::power_partly_empty).
       r.push_back({"power_partly_empty_second_half", W != 0 ? W_empty / W : 0.0, "1"});
     }
     r.push_back({"work", last.work, "J"});
@@ -585,9 +585,8 @@ class MillModel final : public Model {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
     double power_laplacian = 0;  // with the Laplacian flux mu dw/dr on the rotor's radial faces [W] (a diagnostic)
     double torque_stator = 0;    // the torque the housing (walls at rest, both phases) exerts on the phases [N m]
-    // The part of the beads' power that goes into partly empty cells beside the rotor, (1 - rho /
-    // rho_floor) F u_wall [W]: their momentum moves the inertia rho_floor, so the beads there take
-    // only rho / rho_floor of the force's momentum and work (docs/mill.md, known limits).
+    // The beads' power through the rotor's faces of partly empty cells (rho < rho_floor, where the
+    // granular model is regularised: docs/granular.md, floors) [W].
     double power_partly_empty = 0;
     double buoyancy = 0;  // the work rate of the buoyancy on the beads [W] (mill.buoyancy)
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
@@ -812,7 +811,7 @@ class MillModel final : public Model {
             out.torque_b -= Fb * rf;
             out.power += (Ff + Fb) * wall;
             out.power_laplacian += (Lf + Lb) * wall;
-            out.power_partly_empty += (1.0 - fill) * Fb * wall;
+            if (fill < 1.0) out.power_partly_empty += Fb * wall;
             rotor_hoop_f += (Ff - Lf) * wall;
           }
       }

@@ -405,28 +405,30 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(damped.results.at("dissipation_share_drag") < 0.6);
   }
   // The angular momentum the rotor gives is what the housing takes and the phases keep, but for
-  // 2.0 % (measured): the beads' partly empty cells beside the rotor (below rho_floor =
-  // mill.empty_fraction rho_cp) take the shaft's force with the inertia rho_floor, so their beads
-  // keep only rho / rho_floor of its momentum and work: 3.1 % of the shaft's work goes into them.
+  // 2.0 % (measured). 7.7 % of the shaft's work enters the beads through partly empty cells
+  // beside the rotor (below rho_floor = mill.empty_fraction rho_cp: their momentum moves the
+  // inertia rho_floor, their stresses and heating are scaled by rho / rho_floor).
   const double L = r.results.at("angular_momentum_balance_second_half"), empty = r.results.at("power_partly_empty_second_half");
-  MESSAGE("angular momentum balance " << L << ", shaft's work on partly empty cells " << empty);
+  MESSAGE("angular momentum balance " << L << ", shaft's work through partly empty cells " << empty);
   CHECK(L > 0.01);
   CHECK(L < 0.03);
-  CHECK(empty > 0.02);
-  CHECK(empty < 0.045);
+  CHECK(empty > 0.06);
+  CHECK(empty < 0.095);
   if (!SLURRY_SANITIZED) {
-  // With a lower floor, 0.02 rho_cp, no partly empty cell touches the rotor (0.02 % of the work)
-  // and the angular momentum closes to 0.02 % (measured; the beads' torque verified as the Stokes
-  // test verifies the liquid's). The power is 1380 W there, not 1069 W: docs/mill.md, known limits.
+  // With a lower floor, 0.02 rho_cp, 0.5 % of the work goes through such cells, and the angular
+  // momentum closes to 2e-4 (measured; the beads' torque checked as the Stokes test checks the
+  // liquid's), the energy to 3.2 %. The power is 1380 W there, not 1069 W: docs/mill.md, known limits.
   const slurry::test::Ran low =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor");
   REQUIRE(low.outcome.code == 0);
   MESSAGE("empty_fraction 0.02: power " << low.results.at("power_mean_second_half") << " W, angular momentum balance "
-                                        << low.results.at("angular_momentum_balance_second_half") << ", work on partly empty cells "
+                                        << low.results.at("angular_momentum_balance_second_half") << ", work through partly empty cells "
                                         << low.results.at("power_partly_empty_second_half") << ", energy balance "
                                         << low.results.at("energy_balance_second_half"));
   CHECK(std::fabs(low.results.at("angular_momentum_balance_second_half")) < 1e-3);
-  CHECK(low.results.at("power_partly_empty_second_half") < 1e-3);
+  CHECK(low.results.at("power_partly_empty_second_half") < 0.01);
+  CHECK(low.results.at("energy_balance_second_half") > 0.02);
+  CHECK(low.results.at("energy_balance_second_half") < 0.045);
   CHECK(low.results.at("power_mean_second_half") > 1.2 * P);
   }
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
