@@ -95,6 +95,58 @@ TEST_CASE("kernels.swirl_wall_traction_is_couettes_tau_rtheta_at_first_order") {
   CHECK(err_prev < 0.01);  // 128 cells: within 1 % at the shaft
 }
 
+TEST_CASE("kernels.split_swirl_operator_conserves_r_w_with_the_walls_traction_as_its_flux") {
+  // The swirl's viscous operator as the implicit solves split it, div(mu grad w) - mu w / r^2
+  // (constant mu), summed as angular momentum, sum r V L(w), over the open cells of an annulus
+  // with solids turning on both radial sides (a shaft below, an outer wall above, turning the
+  // other way) and a disk across the middle (its z faces and its rim): it is exactly the walls'
+  // torques sum r_f A tau, with tau_rtheta = swirl_wall_traction on the radial faces and
+  // mu dw/dz on the axial ones. The Laplacian flux mu dw/dr in place of tau_rtheta misses it.
+  const Grid g = Grid::make(Geometry::axisymmetric, {8, 6, 1}, {0, 0, 0}, {0.08, 0.06, 0}, 1);
+  FieldStore s(g);
+  View m = s.add("m", "1").view(), mx = s.add("mx", "Pa s").view(), my = s.add("my", "Pa s").view();
+  View q = s.add("q", "m/s").view(), spin = s.add("spin", "rad/s").view();
+  const double mu = 0.3, h = 0.01;
+  for (double& v : s["mx"].storage()) v = mu;
+  for (double& v : s["my"].storage()) v = mu;
+  for (double& v : s["m"].storage()) v = 1.0;
+  for (int j = 0; j < 6; ++j) {
+    for (int i : {0, 1}) { m(i, j) = 0.0; spin(i, j) = 5.0; }   // the shaft
+    m(7, j) = 0.0;
+    spin(7, j) = -3.0;                                          // the outer wall
+  }
+  for (int i : {2, 3, 4}) { m(i, 3) = 0.0; spin(i, 3) = 5.0; }  // a disk on the shaft, rim at r = 0.05
+  auto solid = [&](int i, int j) { return i >= 0 && i < 8 && j >= 0 && j < 6 && m(i, j) < 0.5; };
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 8; ++i) q(i, j) = solid(i, j) ? 0.0 : 0.3 + 0.1 * std::sin(7.0 * i + 3.0 * j) + 0.05 * i;
+  for (int i = 0; i < 8; ++i) {  // the lid and the floor carry no flux (zero-gradient ghosts)
+    q(i, -1) = q(i, 0);
+    q(i, 6) = q(i, 5);
+  }
+  const viscous::FaceMu f{mx, my, ConstView{}};
+  double operator_sum = 0.0, traction_sum = 0.0, laplacian_sum = 0.0;
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 8; ++i) {
+      if (solid(i, j)) continue;
+      const double r = g.centre(0, i), V = g.cell_volume(i, j, 0);
+      operator_sum += r * V * (viscous::diffusion(g, f, q, m, spin, i, j, 0) - viscous::hoop_coefficient(g, mu, true, i) * q(i, j));
+      for (int d = 0; d < 2; ++d)
+        for (int side = 0; side < 2; ++side) {
+          const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
+          if (!solid(ni, nj)) continue;
+          const int fi = d == 0 && side ? i + 1 : i, fj = d == 1 && side ? j + 1 : j;
+          const double rf = d == 0 ? g.face(0, fi) : r, A = g.face_area(d, fi, fj, 0), wall = spin(ni, nj) * rf;
+          const double laplacian = mu * (wall - q(i, j)) / (0.5 * h);
+          const double tau = d == 0 ? viscous::swirl_wall_traction(mu, wall, q(i, j), 0.5 * h, rf, side == 0) : laplacian;
+          traction_sum += rf * A * tau;
+          laplacian_sum += rf * A * laplacian;
+        }
+    }
+  MESSAGE("sum r V L(w) " << operator_sum << ", walls' torque " << traction_sum << ", with the Laplacian flux " << laplacian_sum);
+  CHECK(operator_sum == test::near(traction_sum).epsilon(1e-12));
+  CHECK(std::fabs(laplacian_sum - operator_sum) > 0.01 * std::fabs(operator_sum));  // measured 2.0 %
+}
+
 TEST_CASE("kernels.divergence_of_a_linear_field_is_exact") {
   // U = (a x, b y) on faces: div = a + b on Cartesian cells; axisymmetric u_r = r: (1/r) d(r^2)/dr = 2.
   const Grid g = Grid::make(Geometry::cartesian2, {5, 4, 1}, {0, 0, 0}, {1, 2, 0}, 1);

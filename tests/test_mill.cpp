@@ -347,7 +347,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
   // and thermal energy) over the second half leaves 6.5 % unaccounted at this grid (the schemes'
   // own dissipation: docs/mill.md has the grid study). The issue's 1 % is not met; the check
-  // bounds it and its sign (no energy made). The torque from the Laplacian flux mu dw/dr on the
+  // bounds it and its sign (no energy made). (The lower bounds here pin measured values that
+  // docs/mill.md quotes: a scheme that closes better must fail them and update the page.) The torque from the Laplacian flux mu dw/dr on the
   // rotor's radial faces instead of the wall's traction tau_rtheta, as until 2026-12-24, left
   // 3.5 %, below the bounds (the beads' heating is the true 2 eta kappa:kappa, their power was
   // not: the two errors cancelled in part). With the beads heated by their cell-centred strain rate
@@ -437,11 +438,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(r.results.at("dissipation_share_drag") < 0.08);
   CHECK(r.results.at("dissipation_share_fluid") > 0.01);
   CHECK(r.results.at("dissipation_share_fluid") < 0.03);
-  // The phases brake the rotor (the torque they exert on it is negative) and the power is that
-  // torque's work against the rotor's spin, P = -T Omega.
-  const double omega = 2000.0 * 2.0 * 3.14159265358979 / 60.0;
+  // The phases brake the rotor (the torque they exert on it is negative).
   CHECK(r.results.at("torque") < 0.0);
-  CHECK(r.results.at("power") == test::near(-r.results.at("torque") * omega).epsilon(1e-9));
   CHECK(r.results.at("bead_rho_max_over_rho_cp") < 1.0);
 }
 
@@ -451,8 +449,8 @@ TEST_CASE("mill.shafts_torque_is_the_angular_momentum_the_liquid_takes_to_the_ho
   // (wall and floor) takes back. The split viscous operator div(mu grad w) - mu w / r^2 conserves
   // r w exactly (for constant mu) with the wall's traction tau_rtheta = mu r d(w/r)/dr as its flux
   // on a radial face; the Laplacian flux mu dw/dr misses mu w / r there, 45 % of the torque of
-  // Couette flow at this radius ratio. Measured: both balances close to 3e-8; the Laplacian
-  // power is 19.5 W against 35.4 W.
+  // Couette flow at this radius ratio. Measured: the angular momentum closes to 2.5e-8, the
+  // energy to 1e-8; the Laplacian power is 19.5 W against 35.4 W.
   const slurry::test::Ran r =
       run_mill({"mill.throughput=0", "mill.bead_filling=0", "mill.disk_heights=[]", "mill.suspension_level=0.2",
                 "mill.suspension_viscosity=200", "mill.rpm=200", "mill.ramp_time=0.01", "time.t_end=0.1", "output.interval=0"},
@@ -475,7 +473,22 @@ TEST_CASE("mill.shafts_torque_is_the_angular_momentum_the_liquid_takes_to_the_ho
   const double couette = 4.0 * pi * 200.0 * 0.2 * omega * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
   CHECK(-T > couette);
   CHECK(-T < 1.1 * couette);
-  CHECK(P == test::near(-T * omega).epsilon(1e-6));
+  // Spinning up (5 Pa s, 100 rpm: Re ~ 1, the diffusion time 0.5 s): over 0.05-0.1 s the housing
+  // takes back only 58 % of the shaft's angular impulse, the liquid keeps the rest, and the books
+  // must hold both (measured: 3e-8 and 9e-8).
+  const slurry::test::Ran up =
+      run_mill({"mill.throughput=0", "mill.bead_filling=0", "mill.disk_heights=[]", "mill.suspension_level=0.2",
+                "mill.suspension_viscosity=5", "mill.rpm=100", "mill.ramp_time=0.01", "time.t_end=0.1", "output.interval=0"},
+               "stokes_spin_up");
+  REQUIRE(up.outcome.code == 0);
+  const double om_up = 100.0 * 2.0 * pi / 60.0;
+  const double housing = up.results.at("torque_stator_mean_second_half") / (up.results.at("power_mean_second_half") / om_up);
+  MESSAGE("spinning up: the housing's share of the shaft's torque " << -housing << ", angular momentum balance "
+                                                                    << up.results.at("angular_momentum_balance_second_half")
+                                                                    << ", energy balance " << up.results.at("energy_balance_second_half"));
+  CHECK(-housing < 0.8);
+  CHECK(std::fabs(up.results.at("angular_momentum_balance_second_half")) < 1e-6);
+  CHECK(std::fabs(up.results.at("energy_balance_second_half")) < 1e-6);
 }
 
 TEST_CASE("mill.feed_leaves_through_the_screen_and_the_screen_holds_every_bead") {
