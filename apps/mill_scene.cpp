@@ -41,7 +41,7 @@ Schema mill_schema() {
   s.real("mill.restitution", 0.9, "1", "normal restitution coefficient of the beads (kinetic-theory eta0, zeta0, lambda0, eps0)").range(0.0, 1.0);
   s.real("mill.T0", 1e-6, "m^2/s^2", "granular temperature of the settled beads at t = 0").positive();
   s.real("mill.T_floor", 1e-6, "m^2/s^2", "least granular temperature (caps the dense viscosities)").positive();
-  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md)").range(1e-6, 0.2);
+  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1069 W at 0.05, 1380 W at 0.02 in the closed chamber, and 0.015 and below blew up (docs/mill.md, known limits)").range(1e-6, 0.2);
   // The fluids.
   s.real("mill.suspension_density", 1700.0, "kg/m^3", "density of the TiO2 suspension").positive();
   s.real("mill.suspension_viscosity", 0.02, "Pa s", "dynamic viscosity of the suspension").positive();

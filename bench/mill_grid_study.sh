@@ -2,7 +2,7 @@
 # Grid convergence of the mill's shaft power (docs/mill.md, grid study): the closed chamber
 # (mill.throughput = 0) at 2000 rpm with the seed's equations as printed, at h = 2, 1 and 0.5 mm
 # (25 x 100, 50 x 200, 100 x 400), each to t = 0.2 s at CFL 0.2 (the finest grid's run takes
-# about 16 minutes on one core). The quantity is the power averaged over 0.1-0.2 s of the same
+# about 13 minutes on one core). The quantity is the power averaged over 0.1-0.2 s of the same
 # start-up (rotor ramped over 0.05 s), with the energy balance's residual and the power's drift
 # there. Writes mill_grid.csv and, through bench/plot_mill_grid.py, mill_grid.png with the
 # observed order and the Richardson estimate. A run whose summary.csv is already there is kept
