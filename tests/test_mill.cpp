@@ -374,8 +374,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
   // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
   // -3.8 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
-  // still settling drifts more: with mill.fluctuation_damping -8.3 % at this grid and CFL 0.2
-  // (docs/mill.md, grid study).
+  // still settling drifts more: the fed mill with mill.fluctuation_damping, -8.4 % at this grid
+  // and CFL 0.2 (docs/mill.md, grid study).
   const double drift = r.results.at("power_drift_second_half");
   MESSAGE("power drift between the window's halves " << drift << ", batch means' standard error "
                                                      << r.results.at("power_batch_sem_second_half"));
@@ -793,8 +793,9 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
   // there with exit 3 and say why, not finish with an energy balance 54 times the shaft's work
   // (as it did before the check). The check books the candidate step's share, so the step that
   // crosses the threshold (a hundredth of the shaft's work) is refused and the last good state is
-  // short of it. Measured: step 2538's candidate (t = 0.147647 s) would have brought the work to
-  // 3.75 J against the shaft's 374.3 J; the last good state is step 2537, at 3.70 J. (With a tenth
+  // short of it. Measured: step 2541's candidate (t = 0.147657 s) would have brought the work to
+  // 3.92 J against the shaft's 386.4 J; the last good state is step 2540, at 3.86 J (with the
+  // Laplacian torque, until 2026-12-24: steps 2538 and 2537, 3.75 and 3.70 J against 374.3 J). (With a tenth
   // and the committed books, as first built, it stopped at step 2725 with 38.7 J done.)
   CHECK_FALSE(slurry::buoyancy_runs_away(-0.0006 * 400.0, 400.0, 6.0));  // the sweep's normal -0.06 %
   CHECK_FALSE(slurry::buoyancy_runs_away(1e-9, 0.0, 6.0));               // at rest: round-off
