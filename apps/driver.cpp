@@ -343,6 +343,11 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     const std::string bad = restart_mismatch(opt.restart, *checkpoint, model.name(), loaded.model->fields().grid(),
                                              model.state_fields());
     if (!bad.empty()) return {exit_invalid, 0, 0.0, bad + "; nothing was written"};
+    std::map<std::string, double> reals;
+    for (const auto& [k, v] : checkpoint->meta.reals)
+      if (k.rfind("model.", 0) == 0) reals[k.substr(6)] = v;
+    const std::string stale = model.restart_refusal(reals);
+    if (!stale.empty()) return {exit_invalid, 0, 0.0, opt.restart + " " + stale + "; nothing was written"};
     const std::string done = nothing_left(*checkpoint, loaded.time);
     if (!done.empty()) return {exit_ok, checkpoint->meta.step, checkpoint->meta.time, done, checkpoint->meta.step};
   }

@@ -326,6 +326,12 @@ class MillModel final : public Model {
             {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
             {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}, {"work_laplacian_flux", work_laplacian_}};
   }
+  std::string restart_refusal(const std::map<std::string, double>& r) const override {
+    if (r.count("work_laplacian_flux")) return {};
+    return "was written before the mill booked the shaft's torque from the wall's traction (2026-12-24): its shaft work "
+           "and mill.csv rows hold the Laplacian flux's booking, which the run would go on mixing with the new one; run the "
+           "scene again from its start";
+  }
   void restore_reals(const std::map<std::string, double>& r) override {
     auto get = [&](const char* k, double& v) {
       if (auto it = r.find(k); it != r.end()) v = it->second;

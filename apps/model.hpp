@@ -50,6 +50,10 @@ class Model {
   // so that a killed run loses no more of them than of its state.
   virtual void checkpointed() {}
   virtual void restore_reals(const std::map<std::string, double>& /*reals*/) {}
+  // Why a checkpoint's numbers (checkpoint_reals() as an earlier version wrote them) cannot be
+  // continued, e.g. a budget booked another way since; empty if they can. Asked before anything
+  // is written, so that a refused restart (exit 2) leaves the folder as it was.
+  virtual std::string restart_refusal(const std::map<std::string, double>& /*reals*/) const { return {}; }
   virtual DtLimit stable_dt(double t) = 0;
   // Advances the state from t to t + dt into candidate buffers.
   virtual void step(double t, double dt) = 0;

@@ -726,6 +726,45 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
   CHECK(full.results.at("mass_out") > 0.0);
 }
 
+TEST_CASE("mill.restart_refuses_a_checkpoint_of_the_laplacian_torques_books") {
+  // A checkpoint written before 2026-12-24 holds the shaft's work booked with the Laplacian flux
+  // and lacks work_laplacian_flux: continuing it would mix two bookings. Made here from a fresh
+  // checkpoint without that entry; the restart is refused (exit 2) and nothing is written.
+  const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
+  const auto dir = slurry::test::scratch_dir("mill_old_checkpoint");
+  const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0", "mill.throughput=0", "time.t_end=0.004"};
+  const slurry::test::Ran first = slurry::test::run_file(file, sets, dir.string());
+  REQUIRE(first.outcome.code == exit_ok);
+  const Snapshot s = read_snapshot((dir / "checkpoint.h5").string());
+  REQUIRE(s.meta.reals.count("model.work_laplacian_flux") == 1);
+  FieldStore store(s.grid);
+  std::vector<std::string> names;
+  for (const auto& [name, f] : s.fields) {
+    load_field(s, name, store.add(name, f.unit));
+    names.push_back(name);
+  }
+  SnapshotMeta old = s.meta;
+  old.reals.erase("model.work_laplacian_flux");
+  const std::string old_file = (dir / "old_checkpoint.h5").string();
+  write_snapshot(old_file, store, names, old);
+  const std::string csv_before = test::read_text(dir / "mill.csv");
+  auto longer = sets;
+  longer.back() = "time.t_end=0.008";
+  LoadedScene l = load_scene_file(file, longer);
+  RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.restart = old_file;
+  opt.quiet = true;
+  const RunOutcome refused = run_scene(l, opt);
+  MESSAGE(refused.message);
+  CHECK(refused.code == exit_invalid);
+  CHECK(refused.message.find("2026-12-24") != std::string::npos);
+  CHECK(test::read_text(dir / "mill.csv") == csv_before);
+  // The checkpoint as written goes on.
+  const slurry::test::Ran resumed = slurry::test::run_file(file, longer, dir.string(), (dir / "checkpoint.h5").string());
+  CHECK(resumed.outcome.code == exit_ok);
+}
+
 TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {
   // Beads at rest in the resting liquid, at a fraction 0.4 (below rho_co: eps = a sqrt(T) with
   // a = eps0 rho^2 G) and T0 = 1 m^2/s^2: with the liquid's damping 2 beta / rho_b (beta at zero
