@@ -23,6 +23,14 @@ namespace slurry {
 
 namespace {
 
+// A checkpoint's model numbers (written as "model." + checkpoint_reals()' keys), as the model named them.
+std::map<std::string, double> model_reals(const Snapshot& s) {
+  std::map<std::string, double> reals;
+  for (const auto& [k, v] : s.meta.reals)
+    if (k.rfind("model.", 0) == 0) reals[k.substr(6)] = v;
+  return reals;
+}
+
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
@@ -155,10 +163,7 @@ RunOutcome run(LoadedScene& loaded, const RunOptions& opt, const Snapshot* check
     t = s.meta.time;
     step = s.meta.step;
     model.restarted(step);
-    std::map<std::string, double> reals;
-    for (const auto& [k, v] : s.meta.reals)
-      if (k.rfind("model.", 0) == 0) reals[k.substr(6)] = v;
-    model.restore_reals(reals);
+    model.restore_reals(model_reals(s));
     next_out = int(s.meta.ints.count("next_output") ? s.meta.ints.at("next_output") : 0);
     for (int k = 0; k < next_out; ++k) {
       const fs::path f = out / snapshot_name(k);
@@ -343,10 +348,7 @@ RunOutcome run_scene(LoadedScene& loaded, const RunOptions& opt) {
     const std::string bad = restart_mismatch(opt.restart, *checkpoint, model.name(), loaded.model->fields().grid(),
                                              model.state_fields());
     if (!bad.empty()) return {exit_invalid, 0, 0.0, bad + "; nothing was written"};
-    std::map<std::string, double> reals;
-    for (const auto& [k, v] : checkpoint->meta.reals)
-      if (k.rfind("model.", 0) == 0) reals[k.substr(6)] = v;
-    const std::string stale = model.restart_refusal(reals);
+    const std::string stale = model.restart_refusal(model_reals(*checkpoint));
     if (!stale.empty()) return {exit_invalid, 0, 0.0, opt.restart + " " + stale + "; nothing was written"};
     const std::string done = nothing_left(*checkpoint, loaded.time);
     if (!done.empty()) return {exit_ok, checkpoint->meta.step, checkpoint->meta.time, done, checkpoint->meta.step};

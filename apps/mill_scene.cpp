@@ -796,6 +796,10 @@ class MillModel final : public Model {
     auto solid = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && solid_[g.cell_index(i, j, 0)]; };
     auto rotor = [&](int i, int j) { return i >= 0 && j >= 0 && i < g.n[0] && j < g.n[1] && rotor_[g.cell_index(i, j, 0)]; };
     double rotor_hoop_f = 0.0;  // the fluid's mu w / r part of its radial faces' power [W]
+    // The housing (its walls at rest: the chamber's wall and floor, the wall ring's solids) pulls
+    // each phase's swirl back over the same half cell (at w = 0 the traction is the Laplacian
+    // flux); with the rotor's, its torque closes the angular momentum's balance.
+    const Boundaries bk = boundaries();
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
         if (solid(i, j)) continue;
@@ -803,10 +807,20 @@ class MillModel final : public Model {
         for (int d = 0; d < 2; ++d)
           for (int side = 0; side < 2; ++side) {
             const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
-            if (!rotor(ni, nj)) continue;
+            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1], turning = rotor(ni, nj);
+            const bool housing = !outside && !turning && solid(ni, nj);
+            // (Each phase's own walls: at the screen the beads meet a wall the liquid passes.)
+            const bool fluid_wall = outside ? bk.takes_wall(2 * d + side, 2) : housing;
+            const bool bead_wall = outside ? bbc_.face[std::size_t(2 * d + side)].type == BcType::no_slip : housing;
+            if (!turning && !fluid_wall && !bead_wall) continue;
             const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
-            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), wall = spin_now_ * rf;
-            const double muf = mu_face(i, j, ni, nj), half = 0.5 * g.h[d];
+            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), half = 0.5 * g.h[d];
+            const double muf = mu_face(i, j, ni, nj);
+            if (!turning) {
+              out.torque_stator -= ((fluid_wall ? muf * wf(i, j, 0) : 0.0) + (bead_wall ? eta_b * wb(i, j, 0) : 0.0)) * A / half * rf;
+              continue;
+            }
+            const double wall = spin_now_ * rf;
             // The Laplacian flux's force on each phase, mu (u_wall - u) / (h / 2) A.
             const double Lf = muf * A / half * (wall - wf(i, j, 0)), Lb = eta_b * A / half * (wall - wb(i, j, 0));
             // The wall's traction's: the same on an axial face.
@@ -821,33 +835,11 @@ class MillModel final : public Model {
             rotor_hoop_f += (Ff - Lf) * wall;
           }
       }
-    // The housing's torque on the phases: its walls at rest (the chamber's wall and floor, the
-    // wall ring's solids) pull each phase's swirl back over the same half cell (at w = 0 the
-    // traction is the Laplacian flux). With the rotor's it closes the angular momentum's balance.
-    const Boundaries bw = boundaries();
-    for (int j = 0; j < g.n[1]; ++j)
-      for (int i = 0; i < g.n[0]; ++i) {
-        if (solid(i, j)) continue;
-        const double eta_b = std::min(1.0, rho(i, j, 0) / floor) * granular::transport(m, rho(i, j, 0), T(i, j, 0)).eta;
-        for (int d = 0; d < 2; ++d)
-          for (int side = 0; side < 2; ++side) {
-            const int ni = i + (d == 0 ? (side ? 1 : -1) : 0), nj = j + (d == 1 ? (side ? 1 : -1) : 0);
-            const bool outside = ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1], housing = !outside && solid(ni, nj) && !rotor(ni, nj);
-            // (Each phase's own walls: at the screen the beads meet a wall the liquid passes.)
-            const bool fluid_wall = outside ? bw.takes_wall(2 * d + side, 2) : housing;
-            const bool bead_wall = outside ? bbc_.face[std::size_t(2 * d + side)].type == BcType::no_slip : housing;
-            if (!fluid_wall && !bead_wall) continue;
-            const int fi = d == 0 ? (side ? i + 1 : i) : i, fj = d == 1 ? (side ? j + 1 : j) : j;
-            const double rf = d == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(d, fi, fj, 0), half = 0.5 * g.h[d];
-            out.torque_stator -= ((fluid_wall ? mu_face(i, j, ni, nj) * wf(i, j, 0) : 0.0) + (bead_wall ? eta_b * wb(i, j, 0) : 0.0)) * A / half * rf;
-          }
-      }
     // The fluid's viscous dissipation, face by face as its viscous operator has it (the Laplacian
     // part with the hoop term; the transposed gradient is a boundary term for constant mu).
     const ConstView open = store_["f_fluid"].view(), mu = store_["f_mu"].view();
     const ConstView fu[3] = {store_["f_u"].view(), store_["f_v"].view(), store_["f_w"].view()};
     const double spin = spin_now_;
-    const Boundaries bk = boundaries();
     double visc = 0.0;
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
