@@ -566,6 +566,57 @@ void GranularStepper::predictor(double dt) {
   for (int c = 0; c < nc_; ++c)
     fill_ghosts(vw(vstar_[std::size_t(c)]), g, bc_,
                 c >= g.dim ? FieldRole::swirl : c == 0 ? FieldRole::velocity_x : c == 1 ? FieldRole::velocity_y : FieldRole::velocity_z);
+  turning_solids(dt);
+}
+
+// GranularStepStats::turning_work, turning_torque and resting_torque of the predicted swirl.
+void GranularStepper::turning_solids(double dt) {
+  stats_.turning_work = stats_.turning_torque = stats_.resting_torque = 0.0;
+  const Grid g = s_.grid();
+  if (!(opt_.swirl && g.axisymmetric())) return;
+  const ConstView open = open_cells(), spin = spinning_ ? cv(field("solid_omega")) : ConstView{}, w = cv(vstar_[2]);
+  const ConstView mx = cv(field("eta_x")), my = cv(field("eta_y"));
+  const bool masks = has_solid_, spinning = spinning_;
+  bool wall[4];
+  double wall_swirl[4];  // the box's walls' own swirl [m/s]
+  for (int f = 0; f < 4; ++f) {
+    wall[f] = bc_.face[std::size_t(f)].type == BcType::no_slip && !opt_.coulomb[std::size_t(f)];
+    wall_swirl[f] = bc_.face[std::size_t(f)].velocity[2];
+  }
+  const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
+  const bool periodic[2] = {bc_.periodic(0), bc_.periodic(1)};
+  struct Sum {
+    double work, turning, resting;
+  };
+  const Sum total = parallel_reduce(
+      "granular_turning_solids", cell_box(g.n), Sum{0.0, 0.0, 0.0},
+      [](Sum a, Sum b) { return Sum{a.work + b.work, a.turning + b.turning, a.resting + b.resting}; },
+      [=](int i, int j, int k) {
+        Sum out{0.0, 0.0, 0.0};
+        if (masks && !(open(i, j, k) > 0.5)) return out;
+        for (int e = 0; e < 2; ++e)
+          for (int side = 0; side < 2; ++side) {
+            const int ni = i + (e == 0 ? (side ? 1 : -1) : 0), nj = j + (e == 1 ? (side ? 1 : -1) : 0);
+            // (Across a periodic seam the ghost holds the far cell, as the predictor reads it.)
+            const bool outside = (ni < 0 || nj < 0 || ni >= g.n[0] || nj >= g.n[1]) && !periodic[e];
+            if (outside ? !wall[2 * e + side] || (e == 1 && side == 0 && i >= olo && i < ohi) : !masks || open(ni, nj, k) > 0.5) continue;
+            const int fi = e == 0 && side ? i + 1 : i, fj = e == 1 && side ? j + 1 : j;
+            const double rf = e == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(e, fi, fj, k), half = 0.5 * g.h[e];
+            const double target = outside ? wall_swirl[2 * e + side] : spinning ? spin(ni, nj, k) * rf : 0.0;
+            const double mu = e == 0 ? mx(fi, fj, k) : my(fi, fj, k);
+            const double tau = e == 0 ? viscous::swirl_wall_traction(mu, target, w(i, j, k), half, rf, side == 0) : mu * (target - w(i, j, k)) / half;
+            if (target != 0.0) {
+              out.work += A * tau * target * dt;
+              out.turning += A * tau * rf;
+            } else {
+              out.resting += A * tau * rf;
+            }
+          }
+        return out;
+      });
+  stats_.turning_work = total.work;
+  stats_.turning_torque = total.turning;
+  stats_.resting_torque = total.resting;
 }
 
 // U* on every face: the mean of the predicted cells with their mean pressure and gravity force

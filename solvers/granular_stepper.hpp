@@ -155,6 +155,18 @@ struct GranularStepStats {
   // and what it does not conserve where a partly empty cell's velocity moves by its increment
   // over rho_floor (not rho) or the inflow's cap binds.
   double transport_energy = 0;
+  // What the solids' and the box's no-slip walls did to the beads' swirl over the step, with the
+  // force the predictor applied, A tau: tau = eta_f (w_wall - w*) / (h / 2) on an axial face, the
+  // wall's traction viscous::swirl_wall_traction on a radial one (eta_f the face viscosity of the
+  // step's start, w* the predicted swirl, w_wall = omega r_f on a solid's face, the face's own
+  // swirl on the box's; the drag pair that follows holds that force constant over the step).
+  // turning_work [J] = sum A tau w_wall dt over the moving faces, the energy they put in;
+  // turning_torque [N m] = sum A tau r_f over them, their torque on the beads; resting_torque
+  // [N m] the same over the faces at rest (solids with solid_omega = 0, the box's no-slip faces
+  // with no swirl). Coulomb walls and the outlet are left out. Axisymmetric swirl only, else 0.
+  double turning_work = 0;
+  double turning_torque = 0;
+  double resting_torque = 0;
 };
 
 class GranularStepper {
@@ -215,6 +227,7 @@ class GranularStepper {
   ConstView cv(const std::string& name) const { return s_[name].cview(); }
   View vw(const std::string& name) { return s_[name].view(); }
   void fill_state_ghosts(const std::string& rho, const std::string& T, const std::vector<std::string>& vel);
+  void turning_solids(double dt);
   void properties(const std::string& rho, const std::string& T);
   void momentum_forces();
   void mass_fluxes(const std::vector<std::string>& faces);

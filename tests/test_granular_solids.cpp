@@ -125,3 +125,58 @@ TEST_CASE("granular.disk_on_a_spinning_shaft_holds_no_grains_and_conserves_mass"
   CHECK(w(8, 2) > w(8, 5));
   CHECK(w(8, 2) > 0.05);
 }
+
+TEST_CASE("granular.turning_solids_torque_is_the_angular_momentum_the_predictor_gives_the_beads") {
+  // The mill books the beads' shaft work and torques as their predictor applied them
+  // (GranularStepStats::turning_work, turning_torque, resting_torque): the force of each solid's
+  // or wall's face, the wall's traction tau_rtheta with the predicted swirl w*. For a uniform
+  // viscosity the split swirl operator conserves r w with that traction as its flux
+  // (tests/test_kernels.cpp), so over one predictor step sum rho (w* - w^n) r V / dt is the
+  // torques' sum to the solve's tolerance. The shaft (4 columns) and a disk on it turn; at rest
+  // either a solid ring (two columns) or the domain's no-slip wall x_hi; z is periodic (the disk's
+  // lower face meets the top row across the seam). Last, no solids: the domain's wall x_lo turns
+  // at the shaft's surface speed. The beads start uniform (rho, T: a uniform eta), at rest
+  // in-plane, with a swirl falling from the shaft to the housing, so that both kinds of wall carry
+  // torque. A torque of the Laplacian flux alone (no mu w_wall / r_f), of w^n or at the cells'
+  // radii fails the sum.
+  struct Case {
+    int shaft, ring;
+    bool disk;
+  };
+  for (const Case c : {Case{4, 2, true}, Case{4, 0, true}, Case{4, 2, false}, Case{0, 0, false}}) {
+    CAPTURE(c.shaft);
+    CAPTURE(c.ring);
+    CAPTURE(c.disk);
+    Annulus mill(c.shaft, c.ring, 1.0, c.disk);
+    const Grid& g = mill.grid;
+    const View w = mill.store["w"].view();
+    const ConstView rho = mill.store["rho"].view();
+    const bool masks = mill.store.has("open");
+    const ConstView open = masks ? mill.store["open"].view() : ConstView{};
+    auto is_open = [&](int i, int j) { return !masks || open(i, j) > 0.5; };
+    const double r_in = 0.1, r_out = g.hi[0] - c.ring * g.h[0];
+    std::vector<double> before(std::size_t(g.cells()));
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        w(i, j) = is_open(i, j) ? 0.8 * (r_out - g.centre(0, i)) / (r_out - r_in) : 0.0;
+        before[g.cell_index(i, j, 0)] = w(i, j);
+      }
+    const double dt = 5e-5;
+    mill.beads_->predict_momentum(dt);
+    const GranularStepStats& st = mill.beads_->last_stats();
+    const ConstView ws = mill.store[mill.beads_->predicted()[2]].view();
+    double dL = 0.0;
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i)
+        if (is_open(i, j)) dL += rho(i, j) * (ws(i, j) - before[g.cell_index(i, j, 0)]) * g.centre(0, i) * g.cell_volume(i, j, 0);
+    const double torques = st.turning_torque + st.resting_torque;
+    MESSAGE("turning " << st.turning_torque << " N m, resting " << st.resting_torque << " N m; d(sum rho w r V)/dt "
+                       << dL / dt << " N m; turning work " << st.turning_work << " J");
+    CHECK(st.turning_torque > 0.0);  // the shaft spins the beads up ...
+    CHECK(st.resting_torque < -0.01 * st.turning_torque);  // ... the housing holds them back
+    CHECK(dL / dt == test::near(torques).epsilon(1e-8));
+    // One speed for all turning faces (1 m/s at r = 0.1 m): the work is 10 / s times the torque
+    // over the step.
+    CHECK(st.turning_work == test::near(10.0 * st.turning_torque * dt).epsilon(1e-12));
+  }
+}
