@@ -42,7 +42,7 @@ Schema mill_schema() {
   s.real("mill.restitution", 0.9, "1", "normal restitution coefficient of the beads (kinetic-theory eta0, zeta0, lambda0, eps0)").range(0.0, 1.0);
   s.real("mill.T0", 1e-6, "m^2/s^2", "granular temperature of the settled beads at t = 0").positive();
   s.real("mill.T_floor", 1e-6, "m^2/s^2", "least granular temperature (caps the dense viscosities)").positive();
-  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1069 W at 0.05, 1380 W at 0.02 in the closed chamber, and 0.015 and below blew up (docs/mill.md, known limits)").range(1e-6, 0.2);
+  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1055 W at 0.05, 1364 W at 0.02 in the closed chamber, and 0.015 and below blew up (docs/mill.md, known limits)").range(1e-6, 0.2);
   // The fluids.
   s.real("mill.suspension_density", 1700.0, "kg/m^3", "density of the TiO2 suspension").positive();
   s.real("mill.suspension_viscosity", 0.02, "Pa s", "dynamic viscosity of the suspension").positive();
@@ -84,7 +84,7 @@ Schema mill_schema() {
            "the beads' heating in partly empty cells (rho < mill.empty_fraction rho_cp, their viscosities scaled by rho / "
            "rho_floor): scaled by rho / rho_floor once more, as their inertia rho_floor takes that share of the stresses' work "
            "from the kinetic energy booked with rho (fill_scaled), or the seed's 2 eta kappa:kappa with those viscosities "
-           "(seed: 2.1 points less of the energy balance open in the closed chamber, 2.5 % more power, and a power that does "
+           "(seed: 2.3 points less of the energy balance open in the closed chamber, 2.3 % more power, and a power that does "
            "not converge with the grid; docs/mill.md)");
   s.choice("mill.bead_transport", "van_leer", {"upwind", "minmod", "van_leer"},
            "the reconstruction of the beads' momentum on the faces that carry it: upwind (first order), or minmod or "
@@ -334,7 +334,8 @@ class MillModel final : public Model {
             {"mass_out", mass_out_}, {"suspension_in", suspension_in_}, {"suspension_out", suspension_out_}, {"window_time", window_time_},
             {"buoyancy_work", buoyancy_work_}, {"floor_heat", floor_heat_}, {"work_laplacian_flux", work_laplacian_},
             {"loss_transport_fluid", loss_transport_f_}, {"loss_transport_beads", loss_transport_b_},
-            {"loss_cells_from_faces", loss_cells_from_faces_}, {"heat_withheld", heat_withheld_}};
+            {"loss_cells_from_faces", loss_cells_from_faces_}, {"heat_withheld", heat_withheld_},
+            {"rotor_impulse", rotor_impulse_}, {"housing_impulse", housing_impulse_}};
   }
   std::string restart_refusal(const std::map<std::string, double>& r) const override {
     if (!r.count("work_laplacian_flux"))
@@ -345,6 +346,10 @@ class MillModel final : public Model {
       return "was written before the mill booked the schemes' losses and the heat withheld from partly empty cells "
              "(2026-12-24): its mill.csv rows lack their columns, and the run would book them from the restart only; run the "
              "scene again from its start";
+    if (!r.count("rotor_impulse") || !r.count("housing_impulse"))
+      return "was written before the mill booked the beads' shaft work as their step applied it (2026-12-24): its work "
+             "is a trapezoid of the state's tractions, which the run would go on mixing with the new booking; run the scene "
+             "again from its start";
     return {};
   }
   void restore_reals(const std::map<std::string, double>& r) override {
@@ -370,6 +375,8 @@ class MillModel final : public Model {
     get("loss_transport_beads", loss_transport_b_);
     get("loss_cells_from_faces", loss_cells_from_faces_);
     get("heat_withheld", heat_withheld_);
+    get("rotor_impulse", rotor_impulse_);
+    get("housing_impulse", housing_impulse_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -458,7 +465,14 @@ class MillModel final : public Model {
     set_spin(t_now_);  // the rotor's state at the new time (its torque below)
     after_commit();
     const Rates now = rates();
-    work_ += 0.5 * (last_.power + now.power) * dt_;
+    // The shaft's work: the beads' as their step applied the turning solids' force (their
+    // predictor's, GranularStepStats::turning_work), the fluid's a trapezoid of its state's
+    // tractions. (A trapezoid of the beads' state tractions over-counted the work their step took
+    // in, by 1.3 % of the closed chamber's at CFL 0.1 and 2.4 % at 0.2: docs/mill.md.)
+    const GranularStepStats& bs = beads_->last_stats();
+    work_ += 0.5 * (last_.power_f + now.power_f) * dt_ + bs.turning_work;
+    rotor_impulse_ += -0.5 * (last_.torque_f + now.torque_f) * dt_ + bs.turning_torque * dt_;
+    housing_impulse_ += 0.5 * (last_.torque_stator_f + now.torque_stator_f) * dt_ + bs.resting_torque * dt_;
     work_laplacian_ += 0.5 * (last_.power_laplacian + now.power_laplacian) * dt_;
     diss_f_ += 0.5 * (last_.visc_f + now.visc_f) * dt_;
     // The beads' dissipation and the liquid's damping of their fluctuations as the temperature
@@ -565,15 +579,18 @@ class MillModel final : public Model {
       r.push_back({"dissipation_share_granular", D > 0 ? (last.diss_g - mid.diss_g) / D : 0.0, "1"});
       r.push_back({"dissipation_share_drag", D > 0 ? (last.diss_d - mid.diss_d) / D : 0.0, "1"});
       // The angular momentum's balance there: the rotor's and the housing's angular impulses on
-      // the phases (trapezoids over the steps, as the work) against the change of theirs.
-      double J_rotor = 0, J_stator = 0, W_empty = 0;
+      // the phases (booked as the work: the beads' as their step applied them, the fluid's a
+      // trapezoid of its state's tractions) against the change of theirs.
+      double J_rotor = last.rotor_impulse - mid.rotor_impulse, J_stator = last.housing_impulse - mid.housing_impulse, W_empty = 0, P_state = 0;
       for (std::size_t q = half + 1; q < series_.size(); ++q) {
         const double dt = series_[q].t - series_[q - 1].t;
         W_empty += 0.5 * (series_[q].power_partly_empty + series_[q - 1].power_partly_empty) * dt;
-        J_rotor -= 0.5 * (series_[q].torque_f + series_[q].torque_b + series_[q - 1].torque_f + series_[q - 1].torque_b) * dt;
-        J_stator += 0.5 * (series_[q].torque_stator + series_[q - 1].torque_stator) * dt;
+        P_state += 0.5 * (series_[q].power + series_[q - 1].power) * dt;
       }
       r.push_back({"torque_stator_mean_second_half", J_stator / span, "N m"});
+      // The power a trapezoid of the state's tractions gives (the power column; until 2026-12-24
+      // the booked work): a diagnostic of the time step's error in it.
+      r.push_back({"power_state_tractions_second_half", P_state / span, "W"});
       // (A closed mill's: a fed one's feed and screen carry angular momentum, not booked.)
       if (wall_cols_ == 0)
         r.push_back({"angular_momentum_balance_second_half",
@@ -627,6 +644,8 @@ class MillModel final : public Model {
  private:
   struct Rates {
     double power = 0, torque_f = 0, torque_b = 0, visc_f = 0;
+    double power_f = 0;  // the fluid's part of power [W]
+    double torque_stator_f = 0;  // the fluid's part of torque_stator [N m]
     double power_laplacian = 0;  // with the Laplacian flux mu dw/dr on the rotor's radial faces [W] (a diagnostic)
     double torque_stator = 0;    // the torque the housing (walls at rest, both phases) exerts on the phases [N m]
     // The beads' power through the rotor's faces of partly empty cells (rho < rho_floor, where the
@@ -636,7 +655,7 @@ class MillModel final : public Model {
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
     double kinetic_outflux = 0;  // its kinetic part, rho |u|^2 / 2 U A [W]
   };
-  static constexpr int columns = 37;
+  static constexpr int columns = 39;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
@@ -650,6 +669,8 @@ class MillModel final : public Model {
     // took beyond what the fluid's carried out through the open faces, and what cells_from_faces took.
     double loss_transport_f, loss_transport_b, loss_cells_from_faces;
     double heat_withheld;  // the heat the partly empty cells' fill scaling kept from them [J] (TemperatureLedger::withheld)
+    double rotor_impulse;    // the rotor's angular impulse on both phases [N m s], booked as the work
+    double housing_impulse;  // the housing's [N m s], booked as the rotor's
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -861,6 +882,7 @@ class MillModel final : public Model {
             const double muf = mu_face(i, j, ni, nj);
             if (!turning) {
               out.torque_stator -= ((fluid_wall ? muf * wf(i, j, 0) : 0.0) + (bead_wall ? eta_b * wb(i, j, 0) : 0.0)) * A / half * rf;
+              out.torque_stator_f -= (fluid_wall ? muf * wf(i, j, 0) : 0.0) * A / half * rf;
               continue;
             }
             const double wall = spin_now_ * rf;
@@ -873,6 +895,7 @@ class MillModel final : public Model {
             out.torque_f -= Ff * rf;
             out.torque_b -= Fb * rf;
             out.power += (Ff + Fb) * wall;
+            out.power_f += Ff * wall;
             out.power_laplacian += (Lf + Lb) * wall;
             if (fill < 1.0) out.power_partly_empty += Fb * wall;
             rotor_hoop_f += (Ff - Lf) * wall;
@@ -1119,14 +1142,14 @@ class MillModel final : public Model {
             dt_ > 0 && t > 0 ? mill_->last_drag_dissipation() / dt_ : 0.0, work_, diss_f_, diss_g_, diss_d_, e.bead_mass,
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
             buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum, q.power_partly_empty,
-            loss_transport_f_, loss_transport_b_, loss_cells_from_faces_, heat_withheld_};
+            loss_transport_f_, loss_transport_b_, loss_cells_from_faces_, heat_withheld_, rotor_impulse_, housing_impulse_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
            "dissipation_granular,dissipation_drag,work,dissipated_viscous,dissipated_granular,dissipated_drag,bead_mass,"
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
            "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum,power_partly_empty,"
-           "loss_transport_fluid,loss_transport_beads,loss_cells_from_faces,heat_withheld\n";
+           "loss_transport_fluid,loss_transport_beads,loss_cells_from_faces,heat_withheld,rotor_impulse,housing_impulse\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1138,7 +1161,8 @@ class MillModel final : public Model {
                                  r.gran, r.drag_rate, r.work, r.diss_f, r.diss_g, r.diss_d, r.bead_mass, r.suspension, r.air, r.rho_max,
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
                                  r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum, r.power_partly_empty,
-                                 r.loss_transport_f, r.loss_transport_b, r.loss_cells_from_faces, r.heat_withheld};
+                                 r.loss_transport_f, r.loss_transport_b, r.loss_cells_from_faces, r.heat_withheld,
+                                 r.rotor_impulse, r.housing_impulse};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1155,7 +1179,7 @@ class MillModel final : public Model {
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
                          v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31], v[32],
-                         v[33], v[34], v[35], v[36]});
+                         v[33], v[34], v[35], v[36], v[37], v[38]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
@@ -1176,6 +1200,7 @@ class MillModel final : public Model {
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
   double work_laplacian_ = 0;  // [J] (Rates::power_laplacian)
+  double rotor_impulse_ = 0, housing_impulse_ = 0;  // [N m s] (Row)
   double loss_transport_f_ = 0, loss_transport_b_ = 0, loss_cells_from_faces_ = 0, heat_withheld_ = 0;  // [J] (Row)
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]

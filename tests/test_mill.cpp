@@ -343,10 +343,11 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
-  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1069 W). Masses to
+  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1055 W). Masses to
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
-  // and thermal energy) over the second half leaves 6.5 % unaccounted at this grid (the schemes'
-  // own dissipation: docs/mill.md has the grid study). The issue's 1 % is not met; the check
+  // and thermal energy) over the second half leaves 5.3 % unaccounted at this grid (the schemes'
+  // own losses and the partly empty cells' withheld heat, booked below: docs/mill.md has the
+  // grid study). The issue's 1 % is not met; the check
   // bounds it and its sign (no energy made). (The lower bounds here pin measured values that
   // docs/mill.md quotes: a scheme that closes better must fail them and update the page.) The torque from the Laplacian flux mu dw/dr on the
   // rotor's radial faces instead of the wall's traction tau_rtheta, as until 2026-12-24, left
@@ -363,29 +364,39 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("2000 rpm: power " << P << " W, torque " << r.results.at("torque") << " N m; energy balance residual " << res
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
-  CHECK(P == test::near(1069.0).epsilon(0.1));
-  // The Laplacian flux would give a power 3.2 % lower (the beads' rims and shaft: it misses
-  // mu w / r of the traction, kernels/viscous_kernels.hpp swirl_wall_traction, verified on
-  // Couette flow); summary.csv keeps it as a diagnostic. Fails if the torque is the Laplacian's.
+  CHECK(P == test::near(1055.0).epsilon(0.1));
+  // The beads' work is booked as their step applied the rotor's force (GranularStepStats::
+  // turning_work); a trapezoid of the state's tractions at the steps' ends (the power column,
+  // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: it left
+  // 1.62 % of the balance open beyond the booked losses, against 0.37 % (below). Fails if the
+  // work is the trapezoid's.
+  const double P_state = r.results.at("power_state_tractions_second_half");
+  MESSAGE("power from the state's tractions " << P_state << " W, " << P_state / P - 1.0 << " above the booked");
+  CHECK(P_state / P - 1.0 > 0.006);
+  CHECK(P_state / P - 1.0 < 0.02);
+  // The Laplacian flux would give a power 3.2 % lower than the state's tractions (the beads' rims
+  // and shaft: it misses mu w / r of the traction, kernels/viscous_kernels.hpp
+  // swirl_wall_traction, verified on Couette flow); summary.csv keeps it as a diagnostic. Fails if
+  // the torque is the Laplacian's.
   const double P_lap = r.results.at("power_laplacian_flux_second_half");
-  MESSAGE("power with the Laplacian flux on the radial faces " << P_lap << " W, " << 1.0 - P_lap / P << " below");
-  CHECK(1.0 - P_lap / P > 0.02);
-  CHECK(1.0 - P_lap / P < 0.05);
+  MESSAGE("power with the Laplacian flux on the radial faces " << P_lap << " W, " << 1.0 - P_lap / P_state << " below the state's tractions'");
+  CHECK(1.0 - P_lap / P_state > 0.02);
+  CHECK(1.0 - P_lap / P_state < 0.05);
   // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
   // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
-  // -3.8 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
-  // still settling drifts more: the fed mill with mill.fluctuation_damping, -8.4 % at this grid
+  // -3.4 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
+  // still settling drifts more: the fed mill with mill.fluctuation_damping, -8.3 % at this grid
   // and CFL 0.2 (docs/mill.md, grid study).
   const double drift = r.results.at("power_drift_second_half");
   MESSAGE("power drift between the window's halves " << drift << ", batch means' standard error "
                                                      << r.results.at("power_batch_sem_second_half"));
   CHECK(std::fabs(drift) < 0.06);
-  CHECK(res > 0.055);
-  CHECK(res < 0.075);
+  CHECK(res > 0.045);
+  CHECK(res < 0.062);
   // What the schemes took there, each the kinetic energy its own sub-step changed (ledgers
   // verified on their own: tests/test_ns_phases.cpp, tests/test_granular_transport.cpp):
-  // measured 0.99 % in the fluid's transport, 0.53 % in the beads', 0.66 % in cells_from_faces,
-  // and 4.33 % open beyond them. A ledger of the wrong sign or of a whole step fails these.
+  // measured 1.00 % in the fluid's transport, 0.54 % in the beads', 0.67 % in cells_from_faces,
+  // and 3.12 % open beyond them. A ledger of the wrong sign or of a whole step fails these.
   const double lf = r.results.at("loss_transport_fluid_second_half"), lb = r.results.at("loss_transport_beads_second_half"),
                lc = r.results.at("loss_cells_from_faces_second_half"), beyond = r.results.at("energy_balance_beyond_scheme_losses_second_half");
   MESSAGE("the schemes' losses: fluid's transport " << lf << ", beads' transport " << lb << ", cells_from_faces " << lc
@@ -396,16 +407,16 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(lb < 0.0075);
   CHECK(lc > 0.0045);
   CHECK(lc < 0.009);
-  CHECK(beyond > 0.035);
-  CHECK(beyond < 0.052);
+  CHECK(beyond > 0.025);
+  CHECK(beyond < 0.038);
   // ... and the heat the partly empty cells' fill scaling withheld (mill.partly_empty_heating):
-  // measured 2.71 %, which leaves 1.62 % open beyond all the booked losses.
+  // measured 2.75 %, which leaves 0.37 % open beyond all the booked losses (the time step's and
+  // the fluid's trapezoid: 0.09 % at CFL 0.2, docs/mill.md).
   const double withheld = r.results.at("heat_withheld_second_half"), open_rest = r.results.at("energy_balance_beyond_booked_losses_second_half");
   MESSAGE("heat withheld from partly empty cells " << withheld << "; open beyond all booked losses " << open_rest);
   CHECK(withheld > 0.02);
   CHECK(withheld < 0.034);
-  CHECK(open_rest > 0.01);
-  CHECK(open_rest < 0.023);
+  CHECK(std::fabs(open_rest) < 0.008);
   if (!SLURRY_SANITIZED) {  // (the repeat with the cell heating: Release only)
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
@@ -429,8 +440,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(damped.results.at("dissipation_share_drag") > 0.4);
   CHECK(damped.results.at("dissipation_share_drag") < 0.6);
   // With the seed's heating in partly empty cells (mill.partly_empty_heating = "seed": not scaled
-  // by rho / rho_floor once more) the balance closes by 2.1 points more: measured 1095.1 W,
-  // residual 4.41 %, 2.25 % beyond the schemes' losses. The scaled heating leaves the share
+  // by rho / rho_floor once more) the balance closes by 2.3 points more: measured 1079.1 W,
+  // residual 2.99 %, 0.79 % beyond the schemes' losses. The scaled heating leaves the share
   // (1 - rho / rho_floor) of the dissipation in those cells out of the heat.
   const slurry::test::Ran seed =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.partly_empty_heating=seed"}, "spin_seed_heating");
@@ -440,27 +451,29 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("with the seed's heating in partly empty cells: power " << Ps << " W, residual " << rs << ", beyond the schemes' losses " << bs);
   CHECK(Ps > 1.015 * P);
   CHECK(Ps < 1.04 * P);
-  CHECK(rs > 0.038);
-  CHECK(rs < 0.05);
+  CHECK(rs > 0.024);
+  CHECK(rs < 0.036);
   CHECK(res - rs > 0.015);
-  CHECK(bs > 0.016);
-  CHECK(bs < 0.029);
+  CHECK(bs > 0.003);
+  CHECK(bs < 0.013);
   CHECK(seed.results.at("heat_withheld_second_half") == 0.0);
   }
   // The angular momentum the rotor gives is what the housing takes and the phases keep, but for
-  // 2.0 % (measured). 7.7 % of the shaft's work enters the beads through partly empty cells
+  // 1.27 % (measured; the same at CFL 0.2: the transport of w, not r w, does not conserve it; with
+  // the beads' torques from the state's tractions, as until 2026-12-24, 2.0 %). 7.8 % of the
+  // shaft's work enters the beads through partly empty cells
   // beside the rotor (below rho_floor = mill.empty_fraction rho_cp: their momentum moves the
   // inertia rho_floor, their stresses and heating are scaled by rho / rho_floor).
   const double L = r.results.at("angular_momentum_balance_second_half"), empty = r.results.at("power_partly_empty_second_half");
   MESSAGE("angular momentum balance " << L << ", shaft's work through partly empty cells " << empty);
-  CHECK(L > 0.01);
-  CHECK(L < 0.03);
+  CHECK(L > 0.008);
+  CHECK(L < 0.018);
   CHECK(empty > 0.06);
   CHECK(empty < 0.095);
   if (!SLURRY_SANITIZED) {
   // With a lower floor, 0.02 rho_cp, 0.5 % of the work goes through such cells, and the angular
-  // momentum closes to 2e-4 (measured; the beads' torque checked as the Stokes test checks the
-  // liquid's), the energy to 3.2 %. The power is 1380 W there, not 1069 W: docs/mill.md, known limits.
+  // momentum closes to 0.22 % (measured), the energy to 2.1 %. The power is 1364 W there, not
+  // 1055 W: docs/mill.md, known limits.
   const slurry::test::Ran low =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor");
   REQUIRE(low.outcome.code == 0);
@@ -468,10 +481,10 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
                                         << low.results.at("angular_momentum_balance_second_half") << ", work through partly empty cells "
                                         << low.results.at("power_partly_empty_second_half") << ", energy balance "
                                         << low.results.at("energy_balance_second_half"));
-  CHECK(std::fabs(low.results.at("angular_momentum_balance_second_half")) < 1e-3);
+  CHECK(std::fabs(low.results.at("angular_momentum_balance_second_half")) < 4e-3);
   CHECK(low.results.at("power_partly_empty_second_half") < 0.01);
-  CHECK(low.results.at("energy_balance_second_half") > 0.02);
-  CHECK(low.results.at("energy_balance_second_half") < 0.045);
+  CHECK(low.results.at("energy_balance_second_half") > 0.012);
+  CHECK(low.results.at("energy_balance_second_half") < 0.03);
   CHECK(low.results.at("power_mean_second_half") > 1.2 * P);
   }
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
@@ -801,8 +814,9 @@ TEST_CASE("mill.restart_ends_bit_for_bit_with_its_time_series") {
 
 TEST_CASE("mill.restart_refuses_a_checkpoint_of_earlier_books") {
   // A checkpoint written before 2026-12-24 holds the shaft's work booked with the Laplacian flux
-  // and lacks work_laplacian_flux, or lacks the schemes' losses (and mill.csv their columns):
-  // continuing it would mix two bookings. Made here from a fresh checkpoint without the entry;
+  // and lacks work_laplacian_flux, or lacks the schemes' losses (and mill.csv their columns), or
+  // the angular impulses of the beads' work booked as their step applied it: continuing it would
+  // mix two bookings. Made here from a fresh checkpoint without the entry;
   // the restart is refused (exit 2) and nothing is written.
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_old_checkpoint");
@@ -818,9 +832,11 @@ TEST_CASE("mill.restart_refuses_a_checkpoint_of_earlier_books") {
   }
   auto longer = sets;
   longer.back() = "time.t_end=0.008";
-  const std::pair<const char*, const char*> entries[3] = {{"model.work_laplacian_flux", "wall's traction"},
+  const std::pair<const char*, const char*> entries[5] = {{"model.work_laplacian_flux", "wall's traction"},
                                                           {"model.loss_transport_fluid", "schemes' losses"},
-                                                          {"model.heat_withheld", "heat withheld"}};
+                                                          {"model.heat_withheld", "heat withheld"},
+                                                          {"model.rotor_impulse", "as their step applied it"},
+                                                          {"model.housing_impulse", "as their step applied it"}};
   for (const auto& [entry, why] : entries) {
     CAPTURE(entry);
     REQUIRE(s.meta.reals.count(entry) == 1);
@@ -913,9 +929,11 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
   // there with exit 3 and say why, not finish with an energy balance 54 times the shaft's work
   // (as it did before the check). The check books the candidate step's share, so the step that
   // crosses the threshold (a hundredth of the shaft's work) is refused and the last good state is
-  // short of it. Measured: step 2541's candidate (t = 0.147657 s) would have brought the work to
-  // 3.92 J against the shaft's 386.4 J; the last good state is step 2540, at 3.86 J (with the
-  // Laplacian torque, until 2026-12-24: steps 2538 and 2537, 3.75 and 3.70 J against 374.3 J). (With a tenth
+  // short of it. Measured: step 2540's candidate (t = 0.147653 s) would have brought the work to
+  // 3.859 J against the shaft's 381.7 J; the last good state is step 2539, at 3.80 J (with the
+  // state's tractions' trapezoid as the shaft's work, until 2026-12-24: steps 2541 and 2540, 3.92
+  // and 3.86 J against 386.4 J; with the Laplacian torque before that: steps 2538 and 2537, 3.75
+  // and 3.70 J against 374.3 J). (With a tenth
   // and the committed books, as first built, it stopped at step 2725 with 38.7 J done.)
   CHECK_FALSE(slurry::buoyancy_runs_away(-0.0006 * 400.0, 400.0, 6.0));  // the sweep's normal -0.06 %
   CHECK_FALSE(slurry::buoyancy_runs_away(1e-9, 0.0, 6.0));               // at rest: round-off
