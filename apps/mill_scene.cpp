@@ -468,7 +468,7 @@ class MillModel final : public Model {
     // The shaft's work: the beads' as their step applied the turning solids' force (their
     // predictor's, GranularStepStats::turning_work), the fluid's a trapezoid of its state's
     // tractions. (A trapezoid of the beads' state tractions over-counted the work their step took
-    // in, by 1.3 % of the closed chamber's at CFL 0.1 and 2.4 % at 0.2: docs/mill.md.)
+    // in, by 1.3 % of the closed chamber's at CFL 0.1 and 2.5 % at 0.2: docs/mill.md.)
     const GranularStepStats& bs = beads_->last_stats();
     work_ += 0.5 * (last_.power_f + now.power_f) * dt_ + bs.turning_work;
     rotor_impulse_ += -0.5 * (last_.torque_f + now.torque_f) * dt_ + bs.turning_torque * dt_;
@@ -595,7 +595,8 @@ class MillModel final : public Model {
       if (wall_cols_ == 0)
         r.push_back({"angular_momentum_balance_second_half",
                      J_rotor != 0 ? (J_rotor + J_stator - (last.angular_momentum - mid.angular_momentum)) / J_rotor : 0.0, "1"});
-      // The share of the shaft's work done on the beads of partly empty cells (Rates::power_partly_empty).
+      // The share of the shaft's work done on the beads of partly empty cells (Rates::power_partly_empty,
+      // a trapezoid of the state's tractions, over the booked work).
       r.push_back({"power_partly_empty_second_half", W != 0 ? W_empty / W : 0.0, "1"});
     }
     r.push_back({"work", last.work, "J"});

@@ -578,10 +578,10 @@ void GranularStepper::turning_solids(double dt) {
   const ConstView mx = cv(field("eta_x")), my = cv(field("eta_y"));
   const bool masks = has_solid_, spinning = spinning_;
   bool wall[4];
-  double wall_swirl[4];  // the box's walls' own swirl [m/s]
+  FaceBc box[4];  // the box's walls (their swirl: core/boundary.hpp wall_swirl)
   for (int f = 0; f < 4; ++f) {
-    wall[f] = bc_.face[std::size_t(f)].type == BcType::no_slip && !opt_.coulomb[std::size_t(f)];
-    wall_swirl[f] = bc_.face[std::size_t(f)].velocity[2];
+    box[f] = bc_.face[std::size_t(f)];
+    wall[f] = box[f].type == BcType::no_slip && !opt_.coulomb[std::size_t(f)];
   }
   const int olo = opt_.outlet_lo, ohi = opt_.outlet_hi;
   const bool periodic[2] = {bc_.periodic(0), bc_.periodic(1)};
@@ -602,7 +602,7 @@ void GranularStepper::turning_solids(double dt) {
             if (outside ? !wall[2 * e + side] || (e == 1 && side == 0 && i >= olo && i < ohi) : !masks || open(ni, nj, k) > 0.5) continue;
             const int fi = e == 0 && side ? i + 1 : i, fj = e == 1 && side ? j + 1 : j;
             const double rf = e == 0 ? g.face(0, fi) : g.centre(0, i), A = g.face_area(e, fi, fj, k), half = 0.5 * g.h[e];
-            const double target = outside ? wall_swirl[2 * e + side] : spinning ? spin(ni, nj, k) * rf : 0.0;
+            const double target = outside ? wall_swirl(box[2 * e + side], rf) : spinning ? spin(ni, nj, k) * rf : 0.0;
             const double mu = e == 0 ? mx(fi, fj, k) : my(fi, fj, k);
             const double tau = e == 0 ? viscous::swirl_wall_traction(mu, target, w(i, j, k), half, rf, side == 0) : mu * (target - w(i, j, k)) / half;
             if (target != 0.0) {

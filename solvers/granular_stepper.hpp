@@ -158,8 +158,11 @@ struct GranularStepStats {
   // What the solids' and the box's no-slip walls did to the beads' swirl over the step, with the
   // force the predictor applied, A tau: tau = eta_f (w_wall - w*) / (h / 2) on an axial face, the
   // wall's traction viscous::swirl_wall_traction on a radial one (eta_f the face viscosity of the
-  // step's start, w* the predicted swirl, w_wall = omega r_f on a solid's face, the face's own
-  // swirl on the box's; the drag pair that follows holds that force constant over the step).
+  // step's start, w* the predicted swirl, w_wall = omega r_f on a solid's face, wall_swirl on the
+  // box's; the drag pair that follows holds that force constant over the step). Their torques are
+  // the angular momentum the predictor gives the beads exactly where eta is uniform; where it
+  // varies, the split operator's interior terms (the hoop coefficient with the cell's eta, the
+  // explicit remainder with w^n) do not telescope, and that difference is no wall's.
   // turning_work [J] = sum A tau w_wall dt over the moving faces, the energy they put in;
   // turning_torque [N m] = sum A tau r_f over them, their torque on the beads; resting_torque
   // [N m] the same over the faces at rest (solids with solid_omega = 0, the box's no-slip faces

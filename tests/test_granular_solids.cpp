@@ -23,12 +23,16 @@ struct Annulus {
   FieldStore store;
   BoundarySet bc;
   std::unique_ptr<GranularStepper> beads_;
-  Annulus(int pad_lo, int pad_hi, double wall_speed, bool disk)
+  // (wall_omega: x_lo turns as omega r besides its swirl wall_speed, where pad_lo = 0.)
+  Annulus(int pad_lo, int pad_hi, double wall_speed, bool disk, double wall_omega = 0.0)
       : grid(Grid::make(Geometry::axisymmetric, {16 + pad_lo + pad_hi, 8, 1},
                         {0.1 - pad_lo * 0.01 / 16, 0.0, 0.0}, {0.11 + pad_hi * 0.01 / 16, 0.005, 0.0}, 1)),
         store(grid) {
     for (int f = 0; f < 4; ++f) bc.face[std::size_t(f)].type = f < 2 ? BcType::no_slip : BcType::periodic;
-    if (pad_lo == 0) bc.face[0].velocity = {0.0, 0.0, wall_speed};
+    if (pad_lo == 0) {
+      bc.face[0].velocity = {0.0, 0.0, wall_speed};
+      bc.face[0].omega = wall_omega;
+    }
     GranularOptions o;
     o.material = beads();
     o.swirl = true;
@@ -135,19 +139,24 @@ TEST_CASE("granular.turning_solids_torque_is_the_angular_momentum_the_predictor_
   // torques' sum to the solve's tolerance. The shaft (4 columns) and a disk on it turn; at rest
   // either a solid ring (two columns) or the domain's no-slip wall x_hi; z is periodic (the disk's
   // lower face meets the top row across the seam). Last, no solids: the domain's wall x_lo turns
-  // at the shaft's surface speed. The beads start uniform (rho, T: a uniform eta), at rest
+  // at the shaft's surface speed, and then (wall_swirl) with that speed as the face's omega r. The
+  // beads start uniform (rho, T: a uniform eta), at rest
   // in-plane, with a swirl falling from the shaft to the housing, so that both kinds of wall carry
   // torque. A torque of the Laplacian flux alone (no mu w_wall / r_f), of w^n or at the cells'
   // radii fails the sum.
   struct Case {
     int shaft, ring;
     bool disk;
+    double wall_speed, wall_omega;  // x_lo's, where there is no shaft
   };
-  for (const Case c : {Case{4, 2, true}, Case{4, 0, true}, Case{4, 2, false}, Case{0, 0, false}}) {
+  GranularStepStats shaft_alone{};  // the case {4, 2, false}: a solid shaft, no disk
+  for (const Case c : {Case{4, 2, true, 1.0, 0.0}, Case{4, 0, true, 1.0, 0.0}, Case{4, 2, false, 1.0, 0.0},
+                       Case{0, 0, false, 1.0, 0.0}, Case{0, 0, false, 0.0, 10.0}}) {
     CAPTURE(c.shaft);
     CAPTURE(c.ring);
     CAPTURE(c.disk);
-    Annulus mill(c.shaft, c.ring, 1.0, c.disk);
+    CAPTURE(c.wall_omega);
+    Annulus mill(c.shaft, c.ring, c.wall_speed, c.disk, c.wall_omega);
     const Grid& g = mill.grid;
     const View w = mill.store["w"].view();
     const ConstView rho = mill.store["rho"].view();
@@ -175,8 +184,13 @@ TEST_CASE("granular.turning_solids_torque_is_the_angular_momentum_the_predictor_
     CHECK(st.turning_torque > 0.0);  // the shaft spins the beads up ...
     CHECK(st.resting_torque < -0.01 * st.turning_torque);  // ... the housing holds them back
     CHECK(dL / dt == test::near(torques).epsilon(1e-8));
-    // One speed for all turning faces (1 m/s at r = 0.1 m): the work is 10 / s times the torque
-    // over the step.
-    CHECK(st.turning_work == test::near(10.0 * st.turning_torque * dt).epsilon(1e-12));
+    // A solid shaft and a domain wall turning at its speed are the same discrete equations
+    // (granular.spinning_solid_shears_the_beads_as_a_turning_wall_does): they book the same.
+    if (c.shaft == 4 && c.ring == 2 && !c.disk) shaft_alone = st;
+    if (c.shaft == 0) {
+      CHECK(st.turning_work == test::near(shaft_alone.turning_work).epsilon(1e-9));
+      CHECK(st.turning_torque == test::near(shaft_alone.turning_torque).epsilon(1e-9));
+      CHECK(st.resting_torque == test::near(shaft_alone.resting_torque).epsilon(1e-9));
+    }
   }
 }

@@ -410,13 +410,16 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(beyond > 0.025);
   CHECK(beyond < 0.038);
   // ... and the heat the partly empty cells' fill scaling withheld (mill.partly_empty_heating):
-  // measured 2.75 %, which leaves 0.37 % open beyond all the booked losses (the time step's and
-  // the fluid's trapezoid: 0.09 % at CFL 0.2, docs/mill.md).
+  // measured 2.75 %, which leaves 0.37 % open beyond all the booked losses: not separated (it
+  // rises as the step shrinks, 0.09 % at CFL 0.2, towards about 0.5 % as dt -> 0: docs/mill.md).
+  // The trapezoid of the state's tractions as the work, until 2026-12-24, left 1.62 % (it booked
+  // 1.26 % more work), above the band.
   const double withheld = r.results.at("heat_withheld_second_half"), open_rest = r.results.at("energy_balance_beyond_booked_losses_second_half");
   MESSAGE("heat withheld from partly empty cells " << withheld << "; open beyond all booked losses " << open_rest);
   CHECK(withheld > 0.02);
   CHECK(withheld < 0.034);
-  CHECK(std::fabs(open_rest) < 0.008);
+  CHECK(open_rest > 0.001);
+  CHECK(open_rest < 0.008);
   if (!SLURRY_SANITIZED) {  // (the repeat with the cell heating: Release only)
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
@@ -473,7 +476,10 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   if (!SLURRY_SANITIZED) {
   // With a lower floor, 0.02 rho_cp, 0.5 % of the work goes through such cells, and the angular
   // momentum closes to 0.22 % (measured), the energy to 2.1 %. The power is 1364 W there, not
-  // 1055 W: docs/mill.md, known limits.
+  // 1055 W: docs/mill.md, known limits. (With the state's tractions' trapezoid as the torques,
+  // until 2026-12-24, the angular momentum closed to 2e-4 there; that trapezoid's error changed
+  // with the step, which the booking as the step applied it does not at the default floor, so the
+  // 2e-4 was in part a cancellation; not re-measured at other steps.)
   const slurry::test::Ran low =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor");
   REQUIRE(low.outcome.code == 0);
