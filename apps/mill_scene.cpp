@@ -479,7 +479,7 @@ class MillModel final : public Model {
     // step removed them (its ledger), and the heat its floor added: a trapezoid of 3/2 rho eps T
     // at the step's ends under-counted what the exponential step removes, by 1.1 % of the
     // shaft's work in the closed chamber at CFL 0.1 (docs/mill.md).
-    const TemperatureLedger& heat = beads_->last_stats().temperature;
+    const TemperatureLedger& heat = bs.temperature;
     diss_g_ += heat.dissipated;
     floor_heat_ += heat.floor_added;
     heat_withheld_ += heat.withheld;
@@ -489,7 +489,7 @@ class MillModel final : public Model {
     // transport energies): the fluid's transport also carried kinetic energy through the open
     // faces, which energy_out books.
     loss_transport_f_ -= fluid_->last_transport_energy() + 0.5 * (last_.kinetic_outflux + now.kinetic_outflux) * dt_;
-    loss_transport_b_ -= beads_->last_stats().transport_energy;
+    loss_transport_b_ -= bs.transport_energy;
     loss_cells_from_faces_ -= mill_->last_cells_from_faces_energy();
     buoyancy_work_ += 0.5 * (last_.buoyancy + buoyancy_end_) * dt_;  // (step(): the step's accelerations)
     if (const VofAdvection* vof = fluid_->vof()) {

@@ -23,6 +23,16 @@ def pct(x, digits=1, sign=False):
     return f"{100 * x:{'+' if sign else ''}.{digits}f} %"
 
 
+def numbers(row, text):
+    """The row's numeric columns as floats (the columns in `text` and empty ones left out)."""
+    return {k: float(v) for k, v in row.items() if k not in text and v not in ("", "nan")}
+
+
+def failed(label, row, columns):
+    """The table row of a run that did not finish: its exit status, the other cells empty."""
+    return f"| {label} | exit {row['exit']} |" + " |" * (columns - 3)
+
+
 def sweep_table(path):
     rows = sorted(csv.DictReader(open(path)), key=lambda r: (float(r["rpm"]), float(r["throughput_kg_h"])))
     head = ("| rpm | kg/h | power [W] | state's tractions [W] | specific energy [kWh/t] | Np | balance residual | "
@@ -32,9 +42,9 @@ def sweep_table(path):
     out = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         if r["exit"] != "0":
-            out.append(f"| {r['rpm']} | {r['throughput_kg_h']} | exit {r['exit']} |" + " |" * 15)
+            out.append(failed(f"{r['rpm']} | {r['throughput_kg_h']}", r, head.count("|") - 1))
             continue
-        f = {k: float(v) for k, v in r.items() if k not in ("grid", "machine") and v not in ("", "nan")}
+        f = numbers(r, ("grid", "machine"))
         tau, sd = f["residence_time_s"], f["residence_time_std_s"]
         out.append(
             f"| {r['rpm']} | {r['throughput_kg_h']} | {f['power_W']:.0f} | {f['power_state_tractions_W']:.0f} | "
@@ -55,9 +65,9 @@ def grid_table(path):
     out = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         if r["exit"] != "0":
-            out.append(f"| {r['nr']} × {r['nz']} | {r['h_mm']} | exit {r['exit']} |" + " |" * 10)
+            out.append(failed(f"{r['nr']} × {r['nz']} | {r['h_mm']}", r, head.count("|") - 1))
             continue
-        f = {k: float(v) for k, v in r.items() if k != "machine" and v not in ("", "nan")}
+        f = numbers(r, ("machine",))
         out.append(
             f"| {r['nr']} × {r['nz']} | {r['h_mm']} | {f['power_W']:.1f} | {f['power_state_tractions_W']:.1f} | "
             f"{pct(f['energy_balance_residual'])} | {100 * f['loss_transport_fluid']:.2f}, {100 * f['loss_transport_beads']:.2f}, "

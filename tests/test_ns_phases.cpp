@@ -525,6 +525,21 @@ TEST_CASE("ns.vof_time_step_is_the_sweeps_bound_on_axisymmetric_grids") {
   CHECK(lim.dt < 0.75 * dt_cell);
 }
 
+namespace {
+// The suspension (1200 kg/m^3) of the transport ledgers' streams: two fluids, the consistent
+// momentum transport, no viscosity to speak of, gravity 1 m/s^2 along the stream.
+NsOptions ledger_stream_options() {
+  NsOptions o;
+  o.rho = 1200;
+  o.mu = 1e-12;
+  o.two_fluid = true;
+  o.momentum = MomentumTransport::consistent;
+  o.gravity = {1.0, 0, 0};
+  o.pressure.pcg = true;
+  return o;
+}
+}  // namespace
+
 TEST_CASE("ns.consistent_transport_books_upwinds_kinetic_energy_loss") {
   // NsStepper::last_transport_energy against explicit upwind's exact discrete loss: suspension
   // filling a periodic box streams at u = U with a transverse v = A sin(2 pi x / L), and gravity
@@ -536,7 +551,7 @@ TEST_CASE("ns.consistent_transport_books_upwinds_kinetic_energy_loss") {
   // velocity, books gravity's work too. With van Leer's slopes the ledger is the change of v's
   // kinetic energy (viscosity 1e-12 of the scheme's; gravity does no work on v).
   const int n = 32;
-  const double L = 1.0, U = 1.0, A = 0.1, h = L / n, gx = 1.0;
+  const double L = 1.0, U = 1.0, A = 0.1, h = L / n;
   for (const Reconstruction r : {Reconstruction::upwind, Reconstruction::van_leer}) {
     for (const double c : {0.1, 0.4}) {
       CAPTURE(int(r));
@@ -545,14 +560,8 @@ TEST_CASE("ns.consistent_transport_books_upwinds_kinetic_energy_loss") {
       FieldStore s(g);
       BoundarySet bc;
       for (auto& f : bc.face) f.type = BcType::periodic;
-      NsOptions o;
-      o.rho = 1200;
-      o.mu = 1e-12;
-      o.two_fluid = true;
-      o.momentum = MomentumTransport::consistent;
+      NsOptions o = ledger_stream_options();
       o.advection = r;
-      o.gravity = {gx, 0, 0};
-      o.pressure.pcg = true;
       NsStepper ns(s, bc, o);
       const View al = s["alpha"].view(), u = s["u"].view(), v = s["v"].view();
       for (int j = 0; j < 4; ++j)
@@ -610,15 +619,9 @@ TEST_CASE("ns.transport_ledger_weighs_the_carried_velocity_with_the_new_mixture"
   FieldStore s(g);
   BoundarySet bc;
   for (auto& f : bc.face) f.type = BcType::periodic;
-  NsOptions o;
-  o.rho = 1200;
+  NsOptions o = ledger_stream_options();
   o.rho_air = 600;
-  o.mu = 1e-12;
   o.mu_air = 1e-12;
-  o.two_fluid = true;
-  o.momentum = MomentumTransport::consistent;
-  o.gravity = {1.0, 0, 0};
-  o.pressure.pcg = true;
   NsStepper ns(s, bc, o);
   const View al = s["alpha"].view(), u = s["u"].view(), v = s["v"].view();
   for (int j = 0; j < 4; ++j)
