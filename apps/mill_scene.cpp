@@ -57,6 +57,17 @@ Schema mill_schema() {
   s.real_array("mill.screen_heights", "[0.145, 0.165]", "m",
                "lower and upper edge z of the screen in the chamber's wall (with mill.throughput > 0): it passes the fluid and "
                "holds the beads").length(2, 2);
+  s.real("mill.product_level", 0.0, "m",
+         "height z of the suspension standing in the product line behind the screen (with mill.throughput > 0): the "
+         "screen opens into its hydrostatic pressure, rho_sus g (level - z) under the air's column, so that a still "
+         "suspension standing at that level neither leaves nor enters. At or below the screen's lower edge: a free "
+         "discharge into air, p = 0 over the screen (the hydrostatic pressure inside drives the liquid out below and in "
+         "above). Not within the screen's height").non_negative();
+  s.boolean("mill.vent", false,
+            "the lid opens into the atmosphere (p = 0 there): air enters and leaves above the suspension, whose level "
+            "follows what the feed brings and the screen takes (false: the air is a sealed cushion under a closed lid). "
+            "With a screen, meant with mill.product_level at the suspension's level: a free discharge drains the "
+            "suspension to the screen");
   s.boolean("mill.residence_time", false,
             "the suspension's residence-time distribution (with mill.throughput > 0): a tracer pulse at the feed carried "
             "by the mean liquid flux of the run's second half until it has left (rtd.csv; docs/mill.md)");
@@ -73,14 +84,13 @@ Schema mill_schema() {
             "the beads feel the fluid's pressure gradient, -phi_b grad p (the buoyancy of a volume-averaged two-fluid model; "
             "not in the seed's equations): a bed in the suspension weighs (rho_bead - rho_f) phi_b g. The fluid feels no "
             "reaction; the energy balance books the work as a source, and a run whose buoyancy does more than a hundredth of the shaft's "
-            "work stops (exit 3: alone it runs away at 3000 rpm on 25 x 100; with mill.displaced_volume it runs, docs/mill.md)");
+            "work stops (exit 3; no scene of docs/mill.md does since the screen's fix of 2026-12-24, docs/mill.md)");
   s.boolean("mill.displaced_volume", false,
             "the fluid volume the beads displace, in the fluid's continuity: the mixture's volume flux phi_f u + phi_b v is "
             "divergence-free, so the liquid the settling beads displace rises (a volume-averaged two-fluid model's term; not "
             "in the seed's equations). The fluid's momentum stays the seed's; the energy balance books the pressure's work "
             "on the displaced volume as a source (displacement_work), the suspension's books the liquid it moves "
-            "(suspension_volume_displaced). Meant with mill.buoyancy: alone, at 3000 rpm on 25 x 100, the fluid's transport "
-            "loses 18 % of the shaft's work and the balance is 34 % off beyond its booked losses (docs/mill.md)");
+            "(suspension_volume_displaced). Meant with mill.buoyancy, the other term (docs/mill.md)");
   s.choice("mill.granular_pressure", "semi_implicit", {"semi_implicit", "explicit"},
            "the beads' pressure: semi-implicit (no acoustic CFL) or explicit (needs c dt < h; fails as the beads compact)");
   s.choice("mill.granular_heating", "faces", {"faces", "cells"},
@@ -165,6 +175,16 @@ class MillModel final : public Model {
       fbc_.face[x_hi].type = BcType::outflow;  // at the screen; the ring's solid cells close the rest
       fbc_.face[y_lo].type = BcType::inflow;
       fbc_.face[y_lo].value = 1.0;  // what enters is suspension
+    }
+    product_level_ = scene.get_real("mill.product_level");
+    if (wall_cols_ > 0 && product_level_ > screen_lo_ && product_level_ < screen_hi_)
+      scene.error("mill.product_level", "within the screen's height (mill.screen_heights): the line's pressure is then not "
+                                        "one hydrostatic profile over it; put it at or below the lower edge or at or above the upper");
+    if (!(product_level_ <= H_)) scene.error("mill.product_level", "above the lid (grid.hi[1])");
+    vent_ = scene.get_bool("mill.vent");
+    if (vent_) {
+      fbc_.face[y_hi].type = BcType::outflow;  // into the air at p = 0 (the shaft's cells close their part)
+      bbc_.face[y_hi].type = BcType::free_slip;  // for the beads a wall
     }
     // The rotor.
     r_shaft_ = scene.get_real("mill.shaft_radius");
@@ -254,6 +274,14 @@ class MillModel final : public Model {
     f.pressure.tol = scene.get_real("mill.solver_tol");
     f.viscous_solver.tol = scene.get_real("mill.solver_tol");
     f.viscous_solver.max_iterations = 100;
+    if (wall_cols_ > 0 && product_level_ >= screen_hi_) {
+      // The product line: suspension up to its level, air above it up to the lid's height.
+      f.ambient[x_hi].p = f.rho_air * g_ * (H_ - product_level_);
+      f.ambient[x_hi].rho = f.rho;
+      f.ambient[x_hi].origin = {0.0, product_level_, 0.0};
+      f.ambient[x_hi].alpha = 1.0;  // the line's suspension flows back in, not the air of a screen cell
+    }
+    if (vent_) f.ambient[y_hi].alpha = 0.0;  // the atmosphere's air
     level_ = scene.get_real("mill.suspension_level");
     if (!(level_ <= H_)) scene.error("mill.suspension_level", "above the lid (grid.hi[1])");
     MillCouplingOptions m;
@@ -465,7 +493,7 @@ class MillModel final : public Model {
       std::snprintf(buf, sizeof buf,
                     "the buoyancy runs away: it would have done %.4g J of work on the beads against the shaft's %.4g J (the fluid "
                     "feels no reaction to -phi_b grad p, so nothing bounds the feedback of the fluid's pressure on the beads; "
-                    "mill.displaced_volume = true lets the liquid give way; docs/mill.md, known limits)",
+                    "docs/mill.md, known limits)",
                     work, work_);
       problem = buf;
     }
@@ -537,9 +565,9 @@ class MillModel final : public Model {
   std::vector<std::string> warnings() const override {
     std::vector<std::string> w;
     if (cfl_ > 0.1) w.push_back("time.cfl = " + std::to_string(cfl_) + ": the swirling free surface at 1000:1 blew up at 0.2 (docs/mill.md)");
-    if (mill_->options().displaced_volume && !mill_->options().buoyancy)
-      w.push_back("mill.displaced_volume without mill.buoyancy: at 3000 rpm on 25 x 100 its energy books were 34.5 % off "
-                  "(docs/mill.md, the displaced volume); it is meant with mill.buoyancy = true");
+    if (vent_ && wall_cols_ > 0 && product_level_ < screen_hi_)
+      w.push_back("mill.vent with a free discharge at the screen (mill.product_level at or below it): the suspension drains "
+                  "to the screen (docs/mill.md, the vent)");
     return w;
   }
 
@@ -986,7 +1014,8 @@ class MillModel final : public Model {
 
   // The fluid's energy flux out through its open faces (the feed and the screen), from the
   // state's final face velocities: the transported kinetic and potential energy and the pressure's
-  // work, with the adjacent cell's values (p = 0 on an outflow face, where the projection holds it).
+  // work, with the adjacent cell's values (on an outflow face its ambient pressure, which the
+  // projections hold there).
   // The total [W] and its kinetic part [W].
   std::pair<double, double> outflux() const {
     const Grid& g = grid_;
@@ -1006,7 +1035,7 @@ class MillModel final : public Model {
         const double Un = (side ? 1.0 : -1.0) * U(fi, fj, 0), A = g.face_area(d, fi, fj, 0);
         const double z = d == 1 ? g.face(1, fj) : g.centre(1, j);
         const double u2 = fu[0](i, j, 0) * fu[0](i, j, 0) + fu[1](i, j, 0) * fu[1](i, j, 0) + fu[2](i, j, 0) * fu[2](i, j, 0);
-        const double pf = t == BcType::outflow ? 0.0 : p(i, j, 0);
+        const double pf = t == BcType::outflow ? fluid_->outlet_pressure(f, d == 0 ? g.face(0, fi) : g.centre(0, i), z, 0.0) : p(i, j, 0);
         F += (0.5 * rf(i, j, 0) * u2 + rf(i, j, 0) * g_ * z + pf) * Un * A;
         K += 0.5 * rf(i, j, 0) * u2 * Un * A;
       }
@@ -1228,7 +1257,7 @@ class MillModel final : public Model {
   std::vector<double> disks_;
   std::string dir_;
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
-  double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
+  double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, product_level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
@@ -1239,7 +1268,7 @@ class MillModel final : public Model {
   double suspension_displaced_ = 0;  // the liquid volume the displaced volume's divergence added [m^3]
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
-  bool rtd_ = false;
+  bool rtd_ = false, vent_ = false;
   double window_ = 0, window_time_ = 0;  // the residence-time window's start and length so far [s]
   long long steps_ = 0, unconverged_ = 0;
   int wall_cols_ = 0, n_chamber_ = 0, screen_cells_ = 0;

@@ -157,4 +157,12 @@ void fill_ghosts(View f, const Grid& grid, const BoundarySet& bc, FieldRole role
   }
 }
 
+void set_face_ghosts(View f, const Grid& grid, int face, double value) {
+  const int d = face_dir(face);
+  Box b = cell_box(grid.n);
+  b.lo[d] = face_is_high(face) ? grid.n[d] : -grid.ghost_in(d);
+  b.hi[d] = face_is_high(face) ? grid.n[d] + grid.ghost_in(d) : 0;
+  parallel_for("set_face_ghosts", b, [=](int i, int j, int k) { f(i, j, k) = value; });
+}
+
 }  // namespace slurry

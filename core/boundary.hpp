@@ -77,4 +77,8 @@ double inflow_shape(const Grid& g, int face, InflowProfile p, double x, double y
 // Fills every ghost cell of `f` (faces, edges and corners) from its interior.
 void fill_ghosts(View f, const Grid& grid, const BoundarySet& bc, FieldRole role);
 
+// Sets every ghost layer outside face `face` (across its interior extent) to `value`: what lies
+// beyond an opening, after fill_ghosts (an outlet into the liquid: alpha = 1 there).
+void set_face_ghosts(View f, const Grid& grid, int face, double value);
+
 }  // namespace slurry

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/parallel.hpp"
 #include "kernels/divergence.hpp"
@@ -50,8 +52,45 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
                         g.dim == 3 ? work_["bz"].cview() : ConstView{}, mask);
 }
 
-SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstView source, double source_scale) {
+void FaceProjection::set_boundary_potential(int face, std::vector<double> values) {
+  if (values.empty()) { boundary_phi_[std::size_t(face)].clear(); return; }
+  if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
+    throw std::invalid_argument(std::string("a boundary potential on ") + face_name(face) + ", which is not an outflow face");
+  const int d = face_dir(face);
+  std::size_t count = 1;
+  for (int a = 0; a < grid_.dim; ++a)
+    if (a != d) count *= std::size_t(grid_.n[a]);
+  if (values.size() != count) throw std::invalid_argument("set_boundary_potential: one value per face");
+  boundary_phi_[std::size_t(face)] = std::move(values);
+}
+
+SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstView source, double source_scale,
+                                   double boundary_scale) {
   const Grid g = grid_;
+  // phi = phi_b on a Dirichlet face: U -= beta 2 (phi_b - phi_c) / h on a high face is the
+  // correction with phi_b = 0 after U -= beta 2 phi_b / h (+ on a low face), so the boundary
+  // value shifts the faces first and the rest is the homogeneous problem.
+  for (int f = 0; f < 2 * g.dim && boundary_scale != 0.0; ++f) {
+    if (boundary_phi_[std::size_t(f)].empty()) continue;
+    const int d = face_dir(f);
+    const bool high = face_is_high(f);
+    const int a = d == 0 ? 1 : 0, b = d == 2 ? 1 : 2;  // the transverse directions, a < b
+    const int na = g.n[a];
+    const double* pb = boundary_phi_[std::size_t(f)].data();
+    const double sc = (high ? -2.0 : 2.0) * boundary_scale / g.h[d];
+    const ConstView beta = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view(), m = work_["mask"].view();
+    const View u = d == 0 ? ux : d == 1 ? uy : uz;
+    Box faces = face_box(g.n, d);
+    faces.lo[d] = high ? g.n[d] : 0;
+    faces.hi[d] = faces.lo[d] + 1;
+    parallel_for("proj_boundary_potential", faces, [=](int i, int j, int k) {
+      const int c[3] = {i, j, k};
+      int cell[3] = {i, j, k};
+      if (high) cell[d] -= 1;
+      const double v = pb[std::size_t(c[a]) + std::size_t(na) * std::size_t(b < g.dim ? c[b] : 0)];
+      u(i, j, k) += m(cell[0], cell[1], cell[2]) * beta(i, j, k) * sc * v;
+    });
+  }
   // f = S - D / V, so that the multigrid's V f is V S - D: the corrected net outflow is V S.
   const View rhs = work_["rhs"].view();
   const bool has_source = source.p != nullptr;

@@ -15,7 +15,9 @@
 // domain makes the problem singular: the net boundary inflow must vanish, and an incompatible part
 // is removed and reported by the solver (SolveStats::incompatibility).
 
+#include <array>
 #include <memory>
+#include <vector>
 
 #include "core/boundary.hpp"
 #include "core/field.hpp"
@@ -33,7 +35,15 @@ class FaceProjection {
   void set_coefficient(ConstView beta_x, ConstView beta_y, ConstView beta_z, ConstView mask = {});
   // Projects (ux, uy, uz) in place; phi is the initial guess in and the potential out. With a
   // source S (cell field, times source_scale) the result has sum_f A_f U_f = V S instead of 0.
-  SolveStats project(View ux, View uy, View uz, View phi, ConstView source = {}, double source_scale = 1.0);
+  // With boundary_scale != 0, phi on each Dirichlet (outflow) face is boundary_scale times the
+  // values set_boundary_potential gave it, not 0 (a pressure outlet into a medium of its own
+  // hydrostatic pressure when phi is a pressure).
+  SolveStats project(View ux, View uy, View uz, View phi, ConstView source = {}, double source_scale = 1.0,
+                     double boundary_scale = 0.0);
+  // The potential on the Dirichlet face `face` (Face order), one value per face of it: index
+  // i + n_a j over its two transverse directions a < b (in 2-D the one transverse direction).
+  // Empty: 0 there.
+  void set_boundary_potential(int face, std::vector<double> values);
   // An absolute floor on the residual of later projections (Multigrid::set_absolute_tolerance).
   void set_absolute_tolerance(double abs_tol) { mg_->set_absolute_tolerance(abs_tol); }
   // max over cells of |sum_f A_f U_f| / V [1/s]: the discrete divergence.
@@ -52,6 +62,7 @@ class FaceProjection {
   std::unique_ptr<Multigrid> mg_;
   FieldStore work_;  // "zero" (a), "rhs", "mask", "bx", "by", "bz" (beta in the solver's layout)
   Counts counts_;
+  std::array<std::vector<double>, 6> boundary_phi_;
 };
 
 }  // namespace slurry

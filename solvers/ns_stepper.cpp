@@ -104,6 +104,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     state_.push_back(a);
     next_.push_back(a + "__next");
     vof_ = std::make_unique<VofAdvection>(s_, a, bc_, opt_.vof);
+    for (int f = 0; f < 2 * g.dim; ++f) vof_->set_outside(f, opt_.ambient[std::size_t(f)].alpha);
     if (opt_.momentum == MomentumTransport::consistent) {
       if (opt_.bcg) throw std::invalid_argument("consistent momentum transport takes the Heun stages, not Bell-Colella-Glaz");
       carried_ = std::make_unique<CarriedVelocity>();
@@ -160,6 +161,7 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
   }
   set_projection_faces();
   set_inflow_faces();
+  set_ambient_pressure();
   if (theta_ > 0) {
     implicit_ = std::make_unique<Implicit>(g);
     for (int c = 0; c < nc_; ++c) implicit_->mg.push_back(make_velocity_solver(implicit_->grid, bc_, c, opt_.viscous_solver));
@@ -167,6 +169,28 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
 }
 
 NsStepper::~NsStepper() = default;
+
+// The ambient pressure at each outflow face's centre, for the initial pressure's projection.
+void NsStepper::set_ambient_pressure() {
+  const Grid& g = s_.grid();
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    const AmbientPressure& a = opt_.ambient[std::size_t(f)];
+    if (bc_.face[std::size_t(f)].type != BcType::outflow || a.zero()) continue;
+    const int d = face_dir(f);
+    const int ta = d == 0 ? 1 : 0, tb = d == 2 ? 1 : 2;
+    const int na = g.n[ta], nb = tb < g.dim ? g.n[tb] : 1;
+    std::vector<double> v(std::size_t(na) * std::size_t(nb));
+    for (int jb = 0; jb < nb; ++jb)
+      for (int ja = 0; ja < na; ++ja) {
+        double x[3] = {0, 0, 0};
+        x[d] = face_is_high(f) ? g.hi[d] : g.lo[d];
+        x[ta] = g.centre(ta, ja);
+        if (tb < g.dim) x[tb] = g.centre(tb, jb);
+        v[std::size_t(ja) + std::size_t(na) * std::size_t(jb)] = outlet_pressure(f, x[0], x[1], x[2]);
+      }
+    proj_.set_boundary_potential(f, std::move(v));
+  }
+}
 
 void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double omega) {
   set_solid(solid_cells, std::vector<double>(solid_cells.size(), omega));
@@ -346,6 +370,12 @@ void NsStepper::properties(const std::string& alpha_a, const std::string& alpha_
   });
   fill_ghosts(rho, g, bc_, FieldRole::scalar);
   fill_ghosts(mu, g, bc_, FieldRole::scalar);
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    const double out = opt_.ambient[std::size_t(f)].alpha;
+    if (bc_.face[std::size_t(f)].type != BcType::outflow || out < 0.0) continue;
+    set_face_ghosts(rho, g, f, mixture::property(out, rs, ra));
+    set_face_ghosts(mu, g, f, mixture::property(out, ms, ma));
+  }
   const ConstView m = fluid();
   const bool masks = has_solid_;
   for (int d = 0; d < g.dim; ++d) {
@@ -430,13 +460,13 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
 // name: gp_ or gp_next_) the cell correction c is taken from gp_ into it: gradient = gp - c.
 SolveStats NsStepper::approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
                                              double base_scale, const char* gradient, const std::string& potential,
-                                             double source_scale, double boundary_scale) {
+                                             double source_scale, double boundary_scale, double ambient_scale) {
   const Grid g = s_.grid();
   face_velocities(cell, "U_post_", true, &base, base_scale, boundary_scale);
   const ConstView src = source();
   const SolveStats st = proj_.project(s_[face_field("U_post_", 0)].view(), s_[face_field("U_post_", 1)].view(),
                                       g.dim == 3 ? s_[face_field("U_post_", 2)].view() : View{}, s_[potential].view(),
-                                      src, source_scale);
+                                      src, source_scale, ambient_scale);
   const ConstView m = fluid();
   const bool masks = has_solid_;
   const bool keep = gradient != nullptr;
@@ -496,7 +526,8 @@ SolveStats NsStepper::project_initial() {
                 g.dim == 3 ? s_[face_field("U_adv_", 2)].view() : View{}, s_[cell_field("phi_adv")].view(),
                 source(), 1.0);
   explicit_part(vel_, e1_, "U_adv_");
-  approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0);  // steady inflow: no tendency
+  // steady inflow: no tendency; the pressure takes the ambient's value on the outflow faces
+  approximate_projection(e1_, vel_, 0.0, "gp_", cell_field("phi"), 0.0, 0.0, 1.0);
   copy_field(cell_field("phi"), cell_field("p"));  // W = E: phi is the pressure itself
   copy_last_faces(true);
   return st;
@@ -855,6 +886,18 @@ void NsStepper::pressure_acceleration_from_pressure() {
     const bool periodic = bc_.periodic(d);
     const int n = g.n[d];
     const double inv_h = 1.0 / g.h[d];
+    const bool open_lo = !periodic && bc_.face[std::size_t(2 * d)].type == BcType::outflow;
+    const bool open_hi = !periodic && bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
+    const AmbientPressure alo = opt_.ambient[std::size_t(2 * d)], ahi = opt_.ambient[std::size_t(2 * d + 1)];
+    const std::array<double, 3> gr = opt_.gravity;
+    const Grid gg = g;
+    auto point = [=](int i, int j, int k, bool high) {
+      std::array<double, 3> x{gg.centre(0, i), gg.dim > 1 ? gg.centre(1, j) : 0.0, gg.dim > 2 ? gg.centre(2, k) : 0.0};
+      x[std::size_t(d)] = high ? gg.hi[d] : gg.lo[d];
+      return x;
+    };
+    auto amb_lo = [=](int i, int j, int k) { const auto x = point(i, j, k, false); return alo.at(gr, x[0], x[1], x[2]); };
+    auto amb_hi = [=](int i, int j, int k) { const auto x = point(i, j, k, true); return ahi.at(gr, x[0], x[1], x[2]); };
     parallel_for("ns_gp_from_p", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { out(i, j, k) = 0.0; return; }
       const int c[3] = {i, j, k};
@@ -863,7 +906,15 @@ void NsStepper::pressure_acceleration_from_pressure() {
         int nb[3] = {i, j, k}, f[3] = {i, j, k};
         nb[d] += side == 0 ? -1 : 1;
         f[d] += side;
-        if (!periodic && (nb[d] < 0 || nb[d] >= n)) continue;
+        if (!periodic && (nb[d] < 0 || nb[d] >= n)) {
+          if (!(side == 0 ? open_lo : open_hi)) continue;
+          // An outlet: its face holds the ambient pressure, half a cell away.
+          const double pb = side == 0 ? amb_lo(c[0], c[1], c[2]) : amb_hi(c[0], c[1], c[2]);
+          const double dp = side == 0 ? p(c[0], c[1], c[2]) - pb : pb - p(c[0], c[1], c[2]);
+          sum += be(f[0], f[1], f[2]) * dp * 2.0 * inv_h;
+          w += 1.0;
+          continue;
+        }
         if (masks && m(nb[0], nb[1], nb[2]) < 0.5) continue;
         const double dp = side == 0 ? p(c[0], c[1], c[2]) - p(nb[0], nb[1], nb[2]) : p(nb[0], nb[1], nb[2]) - p(c[0], c[1], c[2]);
         sum += be(f[0], f[1], f[2]) * dp * inv_h;

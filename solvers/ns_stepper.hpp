@@ -74,6 +74,24 @@ enum class ViscousScheme { explicit_euler, backward_euler, crank_nicolson, autom
 //              terms only; rho and mu are those of alpha^{n+1}.
 enum class MomentumTransport { advective, consistent };
 
+// The pressure [Pa] outside an outflow face: a still medium of density rho whose pressure is p at
+// `origin`, p + rho g.(x - origin) at the face's point x (g the stepper's gravity). The default is
+// p = 0 everywhere. A vertical outlet below a free surface opens into the liquid standing at the
+// same level (rho the liquid's, origin on the level) so that the liquid at rest stays at rest; at a
+// uniform p = 0 the hydrostatic pressure inside drives it out below and in above.
+struct AmbientPressure {
+  double p = 0.0;                        // [Pa] at origin
+  double rho = 0.0;                      // [kg/m^3]
+  std::array<double, 3> origin{0, 0, 0};  // [m]
+  // Two fluids: which one is outside (1 the liquid, 0 the air): what flows back in, and the
+  // density and viscosity the face takes the mean with. < 0: the cell beside's own.
+  double alpha = -1.0;
+  double at(const std::array<double, 3>& g, double x, double y, double z) const {
+    return p + rho * (g[0] * (x - origin[0]) + g[1] * (y - origin[1]) + g[2] * (z - origin[2]));
+  }
+  bool zero() const { return p == 0.0 && rho == 0.0; }
+};
+
 struct NsOptions {
   // The phase's field prefix ("us_", "uf_", or "" for a single fluid): every field the stepper
   // adds or reads is named prefix + name, so several phases live side by side in one FieldStore.
@@ -100,6 +118,9 @@ struct NsOptions {
   double divergence_floor = 0.0;
   double velocity_floor = 0.0;
   MultigridOptions viscous_solver;                   // the implicit viscous solves
+  // Per face (Face order), what lies outside an outflow face; ignored on other faces. The initial
+  // pressure takes it as its value there, and each projection's increment keeps it (0 there).
+  std::array<AmbientPressure, 6> ambient{};
 };
 
 // Which limit set dt, for the log.
@@ -200,6 +221,10 @@ class NsStepper {
   // What the pressure projections did over the run (the BCG MAC projection's solves included).
   const FaceProjection::Counts& pressure_counts() const { return proj_.counts(); }
   const NsOptions& options() const { return opt_; }
+  // The pressure [Pa] an outflow face `face` holds at the point (x, y, z) of it (NsOptions::ambient).
+  double outlet_pressure(int face, double x, double y, double z) const {
+    return opt_.ambient[std::size_t(face)].at(opt_.gravity, x, y, z);
+  }
   // A run resumed after `steps` steps from a checkpoint (state() loaded, interior cells only):
   // the VOF sweeps continue in the order they would have, and the periodic duplicate of each
   // face velocity (face n, in the ghost layer) is rebuilt from face 0.
@@ -231,8 +256,9 @@ class NsStepper {
                        const std::vector<std::string>* base, double base_scale, double boundary_scale);
   SolveStats approximate_projection(const std::vector<std::string>& cell, const std::vector<std::string>& base,
                                     double base_scale, const char* gradient, const std::string& potential,
-                                    double source_scale, double boundary_scale);
+                                    double source_scale, double boundary_scale, double ambient_scale = 0.0);
   void set_inflow_faces();
+  void set_ambient_pressure();
   void copy_last_faces(bool to_cells);
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);

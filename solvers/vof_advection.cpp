@@ -58,6 +58,9 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
                                 const CarriedVelocity* carried) {
   const Grid g = s_.grid();
   fill_ghosts(s_[*in.alpha].view(), g, bc_, FieldRole::scalar);
+  for (int f = 2 * d; f < 2 * d + 2; ++f)
+    if (outside_[std::size_t(f)] >= 0.0 && bc_.face[std::size_t(f)].type == BcType::outflow)
+      set_face_ghosts(s_[*in.alpha].view(), g, f, outside_[std::size_t(f)]);
   const ConstView a = s_[*in.alpha].view();
   const View o = s_[*out.alpha].view();
   const int nq = carried ? int(carried->in.size()) : 0;

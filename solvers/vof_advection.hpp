@@ -67,6 +67,9 @@ class VofAdvection {
   // and the reconstructions beside them read the fluid cell's own alpha in their place, the
   // zero-gradient wall a domain boundary's ghosts give. Empty: no solids.
   void set_solid(ConstView fluid) { fluid_ = fluid; }
+  // What lies beyond outflow face `face`: alpha there (1 the liquid, 0 the air), what flows back
+  // in through it; < 0 (the default): the cell beside's own (zero gradient).
+  void set_outside(int face, double alpha) { outside_[std::size_t(face)] = alpha; }
   // What the last advance() moved out through each boundary face (x_lo, x_hi, ... as in Face;
   // negative: in) [m^3]: the liquid volume (THINC's Q on the boundary faces, the sweeps' own
   // numbers, so that the liquid inside changes by exactly minus their sum), and the whole volume
@@ -93,6 +96,7 @@ class VofAdvection {
   std::array<std::vector<double>, 6> face_q_;  // THINC's Q on each boundary face of a sweep (> 0 along +d)
   std::array<double, 6> out_liquid_{}, out_volume_{};
   std::array<View, 3> flux_out_{};
+  std::array<double, 6> outside_{-1, -1, -1, -1, -1, -1};
 };
 
 }  // namespace slurry

@@ -977,40 +977,36 @@ TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
 }
 
 TEST_CASE("mill.runaway_buoyancy_is_detected") {
-  // mill.buoyancy is one-sided: the beads feel -phi_b grad p, the fluid no reaction. At 3000 rpm
-  // on 25 x 100 (60 kg/h) the beads pushed by the fluid's pressure drag the fluid, whose pressure
-  // (-1e7 Pa in the bed at t = 0.1477 s, against 4e5 Pa without buoyancy) pushes them harder: the
-  // buoyancy's work, -0.1 J over the first 0.14 s, reaches 1300 J within 0.5 ms. The run must stop
-  // there with exit 3 and say why, not finish with an energy balance 54 times the shaft's work
-  // (as it did before the check). The check books the candidate step's share, so the step that
-  // crosses the threshold (a hundredth of the shaft's work) is refused and the last good state is
-  // short of it. Measured: step 2540's candidate (t = 0.147653 s) would have brought the work to
-  // 3.859 J against the shaft's 381.7 J; the last good state is step 2539, at 3.80 J (with the
-  // state's tractions' trapezoid as the shaft's work, until 2026-12-24: steps 2541 and 2540, 3.92
-  // and 3.86 J against 386.4 J; with the Laplacian torque before that: steps 2538 and 2537, 3.75
-  // and 3.70 J against 374.3 J). (With a tenth
-  // and the committed books, as first built, it stopped at step 2725 with 38.7 J done.)
+  // mill.buoyancy is one-sided: the beads feel -phi_b grad p, the fluid no reaction. Until
+  // 2026-12-24 the fed mill at 3000 rpm on 25 x 100 (60 kg/h) ran away with it: the beads pushed
+  // by the fluid's pressure dragged the fluid, whose pressure (-1e7 Pa in the bed at t = 0.1477 s)
+  // pushed them harder, and the buoyancy's work, -0.1 J over the first 0.14 s, reached 1300 J
+  // within 0.5 ms. The run stopped there with exit 3 (step 2540's candidate would have brought the
+  // work to 3.859 J against the shaft's 381.7 J). What fed it was the screen: the lagged pressure
+  // acceleration of its cells left out the outlet's face (NsStepper::pressure_acceleration_from_
+  // pressure), so their liquid never felt the pressure drop to the outlet. Since that fix the same
+  // run goes on (below), and so do 3000 rpm at 50 kg/h, the closed chamber at 3000 rpm and the fed
+  // mill at 4000 rpm (measured: the buoyancy's work -0.11, -0.12 and -0.16 % of the shaft's). The
+  // rule that stops a run whose buoyancy does more than a hundredth of the shaft's work stays, and
+  // is checked on those numbers:
   CHECK_FALSE(slurry::buoyancy_runs_away(-0.0006 * 400.0, 400.0, 6.0));  // the sweep's normal -0.06 %
   CHECK_FALSE(slurry::buoyancy_runs_away(1e-9, 0.0, 6.0));               // at rest: round-off
   CHECK(slurry::buoyancy_runs_away(1300.0, 400.0, 6.0));
   CHECK(slurry::buoyancy_runs_away(38.7, 375.5, 6.0));
   CHECK(slurry::buoyancy_runs_away(3.76, 374.3, 6.0));         // the bound: 0.01 W + 1e-3 E0 = 3.749 J
   CHECK_FALSE(slurry::buoyancy_runs_away(3.70, 374.3, 6.0));
-  SLURRY_SKIP_IF(SLURRY_SANITIZED, "a 17 s Release run of the 25 x 100 mill at 3000 rpm; the rule is checked above");
-  // (A test of a failure and its detection: the buoyancy alone, without the displaced volume.)
-  const slurry::test::Ran r = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.buoyancy=true", "time.t_end=0.2",
+  SLURRY_SKIP_IF(SLURRY_SANITIZED, "Release runs of the 25 x 100 mill at 3000 rpm; the rule is checked above");
+  // The run that ran away: it must now finish, its buoyancy a small sink.
+  const slurry::test::Ran r = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.buoyancy=true", "time.t_end=0.16",
                                         "output.interval=0"}, "buoyancy_runaway");
-  MESSAGE("3000 rpm with buoyancy: exit " << r.outcome.code << " at t = " << r.outcome.t << " s: " << r.outcome.message);
-  CHECK(r.outcome.code == 3);
-  CHECK(r.outcome.message.find("the buoyancy runs away: it would have done") != std::string::npos);
-  CHECK(r.outcome.t > 0.1);  // after the ramp
-  CHECK(r.outcome.t < 0.2);
-  // The books end at the last good state, short of the threshold.
-  MESSAGE("at the last good state: buoyancy work " << r.results.at("buoyancy_work") << " J, shaft work " << r.results.at("work") << " J");
+  MESSAGE("3000 rpm with buoyancy: exit " << r.outcome.code << " at t = " << r.outcome.t << " s: " << r.outcome.message
+                                          << "; buoyancy work " << r.results.at("buoyancy_work") << " J, shaft work " << r.results.at("work") << " J");
+  REQUIRE(r.outcome.code == 0);
+  CHECK(std::fabs(r.results.at("buoyancy_work")) < 0.005 * r.results.at("work"));
   CHECK_FALSE(slurry::buoyancy_runs_away(r.results.at("buoyancy_work"), r.results.at("work"), r.results.at("energy_initial")));
-  // With the displaced volume as well the liquid rises where the beads press down, and the same
-  // run goes past the runaway's time with the buoyancy's work a small sink (measured over 0.2 s:
-  // -0.12 % of the shaft's, 3564 W, the books 0.33 % open beyond the booked losses).
+  // With the displaced volume as well the liquid rises where the beads press down (measured over
+  // 0.2 s before the screen's fix: the buoyancy's work -0.12 % of the shaft's, 3564 W, the books
+  // 0.33 % open beyond the booked losses).
   const slurry::test::Ran d = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.buoyancy=true", "mill.displaced_volume=true",
                                         "time.t_end=0.16", "output.interval=0"}, "buoyancy_displaced");
   MESSAGE("3000 rpm with buoyancy and the displaced volume: exit " << d.outcome.code << " at t = " << d.outcome.t << " s; buoyancy work "
@@ -1049,4 +1045,43 @@ TEST_CASE("mill.displaced_volume_runs_the_scene_with_its_books") {
   CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-12);
   CHECK(r.results.at("displacement_work") > 0.002 * r.results.at("work"));
   CHECK(r.results.at("displacement_work") < 0.02 * r.results.at("work"));
+}
+
+TEST_CASE("mill.vented_mill_holds_its_product_lines_level") {
+  // mill.vent opens the lid to the air at p = 0. With the screen opening into the product line's
+  // suspension standing at the chamber's level (mill.product_level = 0.17 m, the scene's level),
+  // the mill at rest (fed at 50 kg/h, 0.05 s) keeps its level: what is fed leaves (measured: 0.37
+  // of the 0.41 cm^3 fed, the level rising by what the outflow lags), the liquid stays nearly
+  // still (measured 3.5 mm/s; the beads settling from their computed bed, 1.7 mm/s, drag it), and
+  // the books close. Before the screen's cells felt the outlet's face in their pressure
+  // acceleration (fixed 2026-12-24) this mill blew up at t = 0.017 s.
+  const slurry::test::Ran r = run_mill({"mill.rpm=0", "mill.vent=true", "mill.product_level=0.17", "time.t_end=0.05",
+                                        "output.interval=0"}, "vent_rest");
+  REQUIRE(r.outcome.code == 0);
+  const double fed = r.results.at("suspension_volume_in"), out = r.results.at("suspension_volume_out");
+  MESSAGE("vented at rest: " << out << " of " << fed << " m^3 fed left, fluid speed " << r.results.at("fluid_speed_max")
+                             << " m/s, suspension volume change " << r.results.at("suspension_volume_change_relative"));
+  CHECK(out > 0.5 * fed);
+  CHECK(out < 1.1 * fed);
+  CHECK(r.results.at("fluid_speed_max") < 0.01);
+  CHECK(std::fabs(r.results.at("suspension_volume_change_relative")) < 1e-4);
+  CHECK(std::fabs(r.results.at("suspension_volume_unbooked_relative")) < 1e-12);
+  CHECK(std::fabs(r.results.at("bead_mass_change_relative")) < 1e-12);
+  // A product line standing within the screen's height is refused, with the key named.
+  std::string refused;
+  try {
+    load_scene_file(std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml", {"mill.product_level=0.155"});
+  } catch (const SceneError& e) {
+    for (const auto& p : e.problems()) refused += p + "\n";
+  }
+  CHECK(refused.find("mill.product_level") != std::string::npos);
+  SLURRY_SKIP_IF(SLURRY_SANITIZED, "the free discharge's run; the vent's path ran above");
+  // A free discharge (the product line's level below the screen: p = 0 over it) drains the
+  // suspension through the screen, 2.3 % of it in 0.05 s (measured 26 cm^3, 64 times the feed).
+  const slurry::test::Ran d = run_mill({"mill.rpm=0", "mill.vent=true", "mill.product_level=0", "time.t_end=0.05",
+                                        "output.interval=0"}, "vent_free");
+  REQUIRE(d.outcome.code == 0);
+  MESSAGE("free discharge: " << d.results.at("suspension_volume_out") << " m^3 left");
+  CHECK(d.results.at("suspension_volume_out") > 30.0 * fed);
+  CHECK(std::fabs(d.results.at("suspension_volume_unbooked_relative")) < 1e-12);
 }

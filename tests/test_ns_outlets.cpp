@@ -1,0 +1,120 @@
+// Pressure outlets into a medium of their own pressure (NsOptions::ambient): a channel between two
+// outlets at different pressures develops plane Poiseuille flow at the rate that pressure drop
+// drives (second order), and a liquid at rest between two outlets at different heights stays at
+// rest when each opens into the liquid's own hydrostatic pressure, where a uniform p = 0 at the
+// side outlet sets it flowing.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/boundary.hpp"
+#include "solvers/ns_stepper.hpp"
+
+using namespace slurry;
+
+namespace {
+
+void run(NsStepper& ns, int steps, double dt) {
+  for (int s = 0; s < steps; ++s) {
+    ns.step(dt);
+    ns.commit();
+  }
+}
+
+struct Channel {
+  double rate_error;     // |Q - Q_exact| / Q_exact
+  double profile_error;  // max |u - u_exact| over the cells [m/s]
+  double inlet_pressure_error;  // |p(first cell) - exact| / dp
+};
+
+// A plane channel L x H between no-slip walls, both ends outlets: p = dp outside x = 0, 0 outside
+// x = L. Developed from rest over 2.5 diffusion times H^2 / nu (the slowest mode decays by e^-25).
+Channel channel(int ny) {
+  const double L = 0.02, H = 0.01, dp = 10.0, mu = 0.1, rho = 1000.0;
+  const int nx = 2 * ny;
+  const Grid g = Grid::make(Geometry::cartesian2, {nx, ny, 1}, {0, 0, 0}, {L, H, 0}, 2);
+  FieldStore s(g);
+  BoundarySet bc;
+  bc.face[x_lo].type = bc.face[x_hi].type = BcType::outflow;
+  bc.face[y_lo].type = bc.face[y_hi].type = BcType::no_slip;
+  NsOptions o;
+  o.rho = rho;
+  o.mu = mu;
+  o.viscous = ViscousScheme::crank_nicolson;
+  o.pressure.tol = 1e-12;
+  o.viscous_solver.tol = 1e-12;
+  o.ambient[x_lo].p = dp;
+  NsStepper ns(s, bc, o);
+  ns.project_initial();
+  const double nu = mu / rho, t_end = 2.5 * H * H / nu;
+  const double U = dp * H * H / (12.0 * mu * L);  // the mean velocity of the developed flow
+  const double dt = 0.5 * g.h[0] / (1.5 * U);
+  run(ns, int(std::ceil(t_end / dt)), t_end / std::ceil(t_end / dt));
+  const ConstView u = s["u"].view(), p = s["p"].view();
+  const ConstView Ux = s["U_adv_x"].view();
+  double q = 0.0, err = 0.0, perr = 0.0;
+  for (int j = 0; j < ny; ++j) {
+    q += Ux(nx, j, 0) * g.h[1];
+    const double y = g.centre(1, j);
+    const double exact = 6.0 * U * y * (H - y) / (H * H);
+    for (int i = 0; i < nx; ++i) err = std::max(err, std::fabs(u(i, j, 0) - exact));
+    perr = std::max(perr, std::fabs(p(0, j, 0) - dp * (1.0 - g.centre(0, 0) / L)) / dp);
+  }
+  return {std::fabs(q / (U * H) - 1.0), err, perr};
+}
+
+// A box W x H full of liquid under gravity, open at the lid (y_hi) and at the side (x_hi). The
+// lid opens into air at p = 0 (the liquid's level is the lid), the side into `side` (the liquid
+// standing at the lid's level, or p = 0). The largest speed after 0.05 s [m/s].
+double still_box(const AmbientPressure& side) {
+  const double W = 0.02, H = 0.04, rho = 1000.0, g0 = 9.81;
+  const Grid g = Grid::make(Geometry::cartesian2, {16, 32, 1}, {0, 0, 0}, {W, H, 0}, 2);
+  FieldStore s(g);
+  BoundarySet bc;
+  bc.face[x_lo].type = bc.face[y_lo].type = BcType::no_slip;
+  bc.face[x_hi].type = bc.face[y_hi].type = BcType::outflow;
+  NsOptions o;
+  o.rho = rho;
+  o.mu = 1e-3;
+  o.gravity = {0, -g0, 0};
+  o.viscous = ViscousScheme::crank_nicolson;
+  o.pressure.tol = 1e-12;
+  o.ambient[x_hi] = side;
+  NsStepper ns(s, bc, o);
+  ns.project_initial();
+  run(ns, 50, 1e-3);
+  const ConstView u = s["u"].view(), v = s["v"].view();
+  double umax = 0.0;
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) umax = std::max({umax, std::fabs(u(i, j, 0)), std::fabs(v(i, j, 0))});
+  return umax;
+}
+
+}  // namespace
+
+TEST_CASE("ns.pressure_driven_channel_between_two_outlets_is_poiseuille") {
+  // dp = 10 Pa over 2 cm of a 1 cm channel, mu = 0.1 Pa s: U = dp H^2 / (12 mu L) = 0.0417 m/s,
+  // Re 4. The cell-centred walls' half-cell stress leaves the discrete flow rate 2 / ny^2 high
+  // (second order), the profile second order; the first cell's pressure is the linear drop.
+  const Channel c1 = channel(8), c2 = channel(16);
+  const double order = std::log2(c1.profile_error / c2.profile_error), rate_order = std::log2(c1.rate_error / c2.rate_error);
+  MESSAGE("flow rate off by " << c1.rate_error << ", " << c2.rate_error << "; profile error " << c1.profile_error << ", "
+                              << c2.profile_error << " m/s (order " << order << ", the rate's " << rate_order << "); first cell's pressure off by "
+                              << c1.inlet_pressure_error << ", " << c2.inlet_pressure_error << " of dp");
+  CHECK(c2.rate_error < 1e-2);
+  CHECK(rate_order > 1.8);
+  CHECK(order > 1.8);
+  CHECK(c2.inlet_pressure_error < 1e-3);
+}
+
+TEST_CASE("ns.still_liquid_between_outlets_into_its_own_pressure_stays_still") {
+  AmbientPressure hydrostatic;  // the liquid standing at the lid's level, y = 0.04 m, beside the side
+  hydrostatic.rho = 1000.0;
+  hydrostatic.origin = {0.0, 0.04, 0.0};
+  const double still = still_box(hydrostatic), drained = still_box(AmbientPressure{});
+  MESSAGE("largest speed after 0.05 s: " << still << " m/s beside its own pressure, " << drained << " m/s beside p = 0");
+  CHECK(still < 1e-9);
+  CHECK(drained > 1e-2);  // the side's 392 Pa of head drive the liquid out below, the lid lets it in
+}
