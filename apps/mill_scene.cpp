@@ -84,7 +84,7 @@ Schema mill_schema() {
             "the beads feel the fluid's pressure gradient, -phi_b grad p (the buoyancy of a volume-averaged two-fluid model; "
             "not in the seed's equations): a bed in the suspension weighs (rho_bead - rho_f) phi_b g. The fluid feels no "
             "reaction; the energy balance books the work as a source, and a run whose buoyancy does more than a hundredth of the shaft's "
-            "work stops (exit 3; no scene of docs/mill.md does since the screen's fix of 2026-12-24, docs/mill.md)");
+            "work stops (exit 3; none of the runs re-measured after the screen's fix of 2026-12-24 does, docs/mill.md)");
   s.boolean("mill.displaced_volume", false,
             "the fluid volume the beads displace, in the fluid's continuity: the mixture's volume flux phi_f u + phi_b v is "
             "divergence-free, so the liquid the settling beads displace rises (a volume-averaged two-fluid model's term; not "
@@ -151,7 +151,7 @@ class MillModel final : public Model {
       for (const char* k : {".type", ".velocity", ".omega", ".value"})
         if (scene.has(std::string("boundary.") + face_name(f) + k) && scene.where(std::string("boundary.") + face_name(f) + k) != "default")
           scene.error(std::string("boundary.") + face_name(f) + k,
-                      "the mill sets its own boundaries (axis, the chamber's wall and floor, a closed lid, the feed and the screen): docs/mill.md");
+                      "the mill sets its own boundaries (axis, the chamber's wall and floor, the lid (mill.vent), the feed and the screen): docs/mill.md");
     scene.throw_if_errors();
     wall_cols_ = wall_columns(scene);
     n_chamber_ = grid_.n[0] - wall_cols_;
@@ -1036,8 +1036,14 @@ class MillModel final : public Model {
         const double z = d == 1 ? g.face(1, fj) : g.centre(1, j);
         const double u2 = fu[0](i, j, 0) * fu[0](i, j, 0) + fu[1](i, j, 0) * fu[1](i, j, 0) + fu[2](i, j, 0) * fu[2](i, j, 0);
         const double pf = t == BcType::outflow ? fluid_->outlet_pressure(f, d == 0 ? g.face(0, fi) : g.centre(0, i), z, 0.0) : p(i, j, 0);
-        F += (0.5 * rf(i, j, 0) * u2 + rf(i, j, 0) * g_ * z + pf) * Un * A;
-        K += 0.5 * rf(i, j, 0) * u2 * Un * A;
+        // What flows back in through an outlet into a fluid of its own is that fluid (the VOF's
+        // ghosts hold it there), not the cell's mixture.
+        const double outside = fluid_->options().ambient[std::size_t(f)].alpha;
+        const double rho = t == BcType::outflow && Un < 0.0 && outside >= 0.0
+                               ? mixture::property(outside, fluid_->options().rho, fluid_->options().rho_air)
+                               : rf(i, j, 0);
+        F += (0.5 * rho * u2 + rho * g_ * z + pf) * Un * A;
+        K += 0.5 * rho * u2 * Un * A;
       }
     }
     return {F, K};

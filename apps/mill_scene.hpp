@@ -24,9 +24,10 @@ std::unique_ptr<Model> make_mill(Scene& scene);
 // Whether the one-sided buoyancy (mill.buoyancy: the beads feel -phi_b grad p, the fluid no
 // reaction) has run away: its work on the beads [J] above a hundredth of the shaft's work [J]
 // plus a thousandth of the energy scale [J] (the start's total energy). Normally it is -0.02 to
-// -0.06 % of the shaft's work (twenty times below the bound, and of the other sign); at 3000 rpm
-// on 25 x 100 the beads pushed by the fluid's pressure drag the fluid, whose pressure then
-// pushes them harder, and in 0.5 ms it did 1300 J (docs/mill.md).
+// -0.06 % of the shaft's work (twenty times below the bound, and of the other sign). Until the
+// screen's fix of 2026-12-24 the fed mill at 3000 rpm on 25 x 100 ran away: the beads pushed by
+// the fluid's pressure dragged the fluid, whose pressure then pushed them harder, and in 0.5 ms it
+// did 1300 J (docs/mill.md).
 inline bool buoyancy_runs_away(double buoyancy_work, double shaft_work, double energy_scale) {
   return buoyancy_work > 0.01 * (shaft_work > 0 ? shaft_work : -shaft_work) + 1e-3 * (energy_scale > 0 ? energy_scale : -energy_scale);
 }

@@ -227,7 +227,8 @@ void MillStepper::displacement() {
 // (p^{n+1} + rho Phi) S V, the candidate pressure (the one the step's projections imposed) with
 // the step's source, Phi = -g.x the potential per unit mass. On faces U^{n+1} whose pressure
 // force were the face gradient of p^{n+1}, with sum_f A_f U_f = V S, summation by parts makes
-// that the pressure's and gravity's work (p = 0 on the outlets, U = 0 on the walls); the scheme's
+// that the pressure's and gravity's work, less what the outlets' pressure does through them (U = 0
+// on the walls; the mill's energy_out books p_b U A on an outlet); the scheme's
 // approximate projection (the lagged cell gradient, the beads' share of it) and the VOF's
 // density of the added liquid agree with it to its order, not to round-off. The kinetic energy
 // the source's mass carries, 1/2 rho |u|^2 S, is the fluid's transport's (its ledger books it).

@@ -58,9 +58,29 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
                                 const CarriedVelocity* carried) {
   const Grid g = s_.grid();
   fill_ghosts(s_[*in.alpha].view(), g, bc_, FieldRole::scalar);
-  for (int f = 2 * d; f < 2 * d + 2; ++f)
-    if (outside_[std::size_t(f)] >= 0.0 && bc_.face[std::size_t(f)].type == BcType::outflow)
-      set_face_ghosts(s_[*in.alpha].view(), g, f, outside_[std::size_t(f)]);
+  // Beyond an outlet into a fluid of its own, that fluid where the face takes it in (the donor is
+  // outside); where it lets fluid out the ghosts stay the zero gradient, so that what leaves does
+  // not depend on what is outside.
+  for (int f = 2 * d; f < 2 * d + 2; ++f) {
+    if (outside_[std::size_t(f)] < 0.0 || bc_.face[std::size_t(f)].type != BcType::outflow) continue;
+    const View al = s_[*in.alpha].view();
+    const bool high = face_is_high(f);
+    const int n = g.n[d], layers = g.ghost_in(d);
+    const double value = outside_[std::size_t(f)];
+    Box b = cell_box(g.n);
+    b.lo[d] = 0;
+    b.hi[d] = 1;
+    parallel_for("vof_outside", b, [=](int i, int j, int k) {
+      int c[3] = {i, j, k};
+      c[d] = high ? n : 0;  // the boundary face's index
+      const double U = u(c[0], c[1], c[2]);
+      if (!(high ? U < 0.0 : U > 0.0)) return;
+      for (int l = 1; l <= layers; ++l) {
+        c[d] = high ? n - 1 + l : -l;
+        al(c[0], c[1], c[2]) = value;
+      }
+    });
+  }
   const ConstView a = s_[*in.alpha].view();
   const View o = s_[*out.alpha].view();
   const int nq = carried ? int(carried->in.size()) : 0;

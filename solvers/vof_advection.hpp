@@ -68,7 +68,9 @@ class VofAdvection {
   // zero-gradient wall a domain boundary's ghosts give. Empty: no solids.
   void set_solid(ConstView fluid) { fluid_ = fluid; }
   // What lies beyond outflow face `face`: alpha there (1 the liquid, 0 the air), what flows back
-  // in through it; < 0 (the default): the cell beside's own (zero gradient).
+  // in through it (the ghosts take it on each sweep's faces that flow in; on those that flow out,
+  // and for the other directions' sweeps, they stay the zero gradient); < 0 (the default): the
+  // cell beside's own everywhere.
   void set_outside(int face, double alpha) { outside_[std::size_t(face)] = alpha; }
   // What the last advance() moved out through each boundary face (x_lo, x_hi, ... as in Face;
   // negative: in) [m^3]: the liquid volume (THINC's Q on the boundary faces, the sweeps' own

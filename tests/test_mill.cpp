@@ -976,7 +976,7 @@ TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
   CHECK(r.results.at("residence_time_active_fraction") <= 1.0);
 }
 
-TEST_CASE("mill.runaway_buoyancy_is_detected") {
+TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   // mill.buoyancy is one-sided: the beads feel -phi_b grad p, the fluid no reaction. Until
   // 2026-12-24 the fed mill at 3000 rpm on 25 x 100 (60 kg/h) ran away with it: the beads pushed
   // by the fluid's pressure dragged the fluid, whose pressure (-1e7 Pa in the bed at t = 0.1477 s)
@@ -988,7 +988,9 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
   // run goes on (below), and so do 3000 rpm at 50 kg/h, the closed chamber at 3000 rpm and the fed
   // mill at 4000 rpm (measured: the buoyancy's work -0.11, -0.12 and -0.16 % of the shaft's). The
   // rule that stops a run whose buoyancy does more than a hundredth of the shaft's work stays, and
-  // is checked on those numbers:
+  // is checked on those numbers (no scene here runs away any more, so the rule's exit 3 is not
+  // exercised end to end: the driver's path for a model's candidate_problem is, by the other
+  // models' and the mill's own failure tests):
   CHECK_FALSE(slurry::buoyancy_runs_away(-0.0006 * 400.0, 400.0, 6.0));  // the sweep's normal -0.06 %
   CHECK_FALSE(slurry::buoyancy_runs_away(1e-9, 0.0, 6.0));               // at rest: round-off
   CHECK(slurry::buoyancy_runs_away(1300.0, 400.0, 6.0));
@@ -1003,7 +1005,15 @@ TEST_CASE("mill.runaway_buoyancy_is_detected") {
                                           << "; buoyancy work " << r.results.at("buoyancy_work") << " J, shaft work " << r.results.at("work") << " J");
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("buoyancy_work")) < 0.005 * r.results.at("work"));
-  CHECK_FALSE(slurry::buoyancy_runs_away(r.results.at("buoyancy_work"), r.results.at("work"), r.results.at("energy_initial")));
+  // The displaced volume alone at the same speed left its books 34.5 % off before the fix (the
+  // liquid it displaces driven by nothing that moves the beads with it, it seemed); after it they
+  // close as the seed's equations' do (measured 0.13 % beyond the booked losses over 0.1-0.2 s).
+  const slurry::test::Ran a = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.displaced_volume=true", "time.t_end=0.16",
+                                        "output.interval=0"}, "displaced_alone");
+  REQUIRE(a.outcome.code == 0);
+  MESSAGE("3000 rpm with the displaced volume alone: beyond the booked losses "
+          << a.results.at("energy_balance_beyond_booked_losses_second_half") << ", balance " << a.results.at("energy_balance_second_half"));
+  CHECK(std::fabs(a.results.at("energy_balance_beyond_booked_losses_second_half")) < 0.01);
   // With the displaced volume as well the liquid rises where the beads press down (measured over
   // 0.2 s before the screen's fix: the buoyancy's work -0.12 % of the shaft's, 3564 W, the books
   // 0.33 % open beyond the booked losses).
@@ -1036,7 +1046,7 @@ TEST_CASE("mill.displaced_volume_runs_the_scene_with_its_books") {
   // sanitizers too: the scene's path of the option): the suspension's and the beads' books close
   // to round-off, and the pressure's work on the displaced volume is booked as a source, a small
   // one (measured 0.099 J of the shaft's 18.3 J). (The liquid it moves across the surface, where
-  // the books must take it in, comes later: mill.runaway_buoyancy_is_detected.)
+  // the books must take it in, comes later: mill.buoyancy_runaway_rule_and_the_former_runaways_books.)
   const slurry::test::Ran r = run_mill({"mill.throughput=0", "mill.buoyancy=true", "mill.displaced_volume=true", "time.t_end=0.05",
                                         "output.interval=0"}, "displaced_books");
   REQUIRE(r.outcome.code == 0);

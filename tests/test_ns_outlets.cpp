@@ -2,7 +2,8 @@
 // outlets at different pressures develops plane Poiseuille flow at the rate that pressure drop
 // drives (second order), and a liquid at rest between two outlets at different heights stays at
 // rest when each opens into the liquid's own hydrostatic pressure, where a uniform p = 0 at the
-// side outlet sets it flowing.
+// side outlet sets it flowing: alone, and as a pool under air at 1000:1 with the consistent
+// transport of two fluids.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -92,6 +93,48 @@ double still_box(const AmbientPressure& side) {
   return umax;
 }
 
+// Two fluids, 1000:1, carried by the consistent transport: liquid up to 0.03 m of a 0.04 m box,
+// air above, the lid open into the air at p = 0 (alpha 0 outside), the side open below the level (a
+// solid wall, two columns thick, closes it above) into `side`. The largest speed after `steps`
+// steps of 1 ms [m/s].
+double still_pool(const AmbientPressure& side, int steps) {
+  const double W = 0.02, H = 0.04, L = 0.03, g0 = 9.81;
+  const Grid g = Grid::make(Geometry::cartesian2, {16, 32, 1}, {0, 0, 0}, {W, H, 0}, 2);
+  FieldStore s(g);
+  BoundarySet bc;
+  bc.face[x_lo].type = bc.face[y_lo].type = BcType::no_slip;
+  bc.face[x_hi].type = bc.face[y_hi].type = BcType::outflow;
+  NsOptions o;
+  o.rho = 1000.0;
+  o.mu = 1e-3;
+  o.two_fluid = true;
+  o.rho_air = 1.0;
+  o.mu_air = 1.8e-5;
+  o.gravity = {0, -g0, 0};
+  o.momentum = MomentumTransport::consistent;
+  o.viscous = ViscousScheme::crank_nicolson;
+  o.pressure.pcg = true;
+  o.pressure.tol = 1e-12;
+  o.ambient[x_hi] = side;
+  o.ambient[y_hi].alpha = 0.0;
+  NsStepper ns(s, bc, o);
+  std::vector<unsigned char> solid(g.cells(), 0);
+  const View a = s["alpha"].view();
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) {
+      a(i, j, 0) = g.centre(1, j) < L ? 1.0 : 0.0;
+      solid[g.cell_index(i, j, 0)] = i >= g.n[0] - 2 && g.centre(1, j) > L;
+    }
+  ns.set_solid(solid, 0.0);
+  ns.project_initial();
+  run(ns, steps, 1e-3);
+  const ConstView u = s["u"].view(), v = s["v"].view();
+  double umax = 0.0;
+  for (int j = 0; j < g.n[1]; ++j)
+    for (int i = 0; i < g.n[0]; ++i) umax = std::max({umax, std::fabs(u(i, j, 0)), std::fabs(v(i, j, 0))});
+  return umax;
+}
+
 }  // namespace
 
 TEST_CASE("ns.pressure_driven_channel_between_two_outlets_is_poiseuille") {
@@ -117,4 +160,23 @@ TEST_CASE("ns.still_liquid_between_outlets_into_its_own_pressure_stays_still") {
   MESSAGE("largest speed after 0.05 s: " << still << " m/s beside its own pressure, " << drained << " m/s beside p = 0");
   CHECK(still < 1e-9);
   CHECK(drained > 1e-2);  // the side's 392 Pa of head drive the liquid out below, the lid lets it in
+}
+
+TEST_CASE("ns.still_pool_under_air_between_outlets_stays_still") {
+  // The side's medium: the liquid standing at the pool's level, 0.03 m, under the air's column.
+  AmbientPressure line;
+  line.p = 1.0 * 9.81 * (0.04 - 0.03);
+  line.rho = 1000.0;
+  line.origin = {0.0, 0.03, 0.0};
+  line.alpha = 1.0;
+  // (Beside p = 0 the liquid jets out into the air, and a fixed step of 1 ms blows up within
+  // 40 ms: the control runs 10.) At rest the side's pressure gradient is 0 whether or not the
+  // consistent transport's lagged acceleration takes the outlet's face, so this pool does not
+  // tell that fix apart (measured 3.8e-13 m/s without it); mill.vented_mill_holds_its_product_
+  // lines_level does (it blows up at 17 ms without it).
+  const double still = still_pool(line, 100), drained = still_pool(AmbientPressure{}, 10);
+  MESSAGE("largest speed: " << still << " m/s after 0.1 s beside the liquid's own pressure, " << drained
+                            << " m/s after 0.01 s beside p = 0");
+  CHECK(still < 1e-8);
+  CHECK(drained > 1e-2);
 }
