@@ -10,7 +10,7 @@ function(slurry_test name)
   target_link_libraries(${name} PRIVATE slurry_app doctest::doctest)
   target_compile_definitions(${name} PRIVATE SLURRY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              SLURRY_BINARY="$<TARGET_FILE:slurry>")
-  doctest_discover_tests(${name} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  doctest_discover_tests(${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endfunction()
 
 foreach(t test_grid test_field test_parallel test_boundary test_scene test_snapshot test_advect test_driver
