@@ -182,10 +182,7 @@ class MillModel final : public Model {
                                         "one hydrostatic profile over it; put it at or below the lower edge or at or above the upper");
     if (!(product_level_ <= H_)) scene.error("mill.product_level", "above the lid (grid.hi[1])");
     vent_ = scene.get_bool("mill.vent");
-    if (vent_) {
-      fbc_.face[y_hi].type = BcType::outflow;  // into the air at p = 0 (the shaft's cells close their part)
-      bbc_.face[y_hi].type = BcType::free_slip;  // for the beads a wall
-    }
+    if (vent_) fbc_.face[y_hi].type = BcType::outflow;  // into the air at p = 0 (the shaft's cells close their part); for the beads the lid stays a wall
     // The rotor.
     r_shaft_ = scene.get_real("mill.shaft_radius");
     r_disk_ = scene.get_real("mill.disk_radius");
@@ -1035,7 +1032,7 @@ class MillModel final : public Model {
         const double Un = (side ? 1.0 : -1.0) * U(fi, fj, 0), A = g.face_area(d, fi, fj, 0);
         const double z = d == 1 ? g.face(1, fj) : g.centre(1, j);
         const double u2 = fu[0](i, j, 0) * fu[0](i, j, 0) + fu[1](i, j, 0) * fu[1](i, j, 0) + fu[2](i, j, 0) * fu[2](i, j, 0);
-        const double pf = t == BcType::outflow ? fluid_->outlet_pressure(f, d == 0 ? g.face(0, fi) : g.centre(0, i), z, 0.0) : p(i, j, 0);
+        const double pf = t == BcType::outflow ? fluid_->outlet_pressure(f, i, j, 0) : p(i, j, 0);
         // What flows back in through an outlet into a fluid of its own is that fluid (the VOF's
         // ghosts hold it there), not the cell's mixture.
         const double outside = fluid_->options().ambient[std::size_t(f)].alpha;

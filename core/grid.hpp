@@ -63,6 +63,13 @@ struct Grid {
   std::size_t cells() const { return std::size_t(n[0]) * n[1] * n[2]; }
   // The position of interior cell (i, j, k) in a per-cell array of cells() entries, x fastest.
   std::size_t cell_index(int i, int j, int k) const { return (std::size_t(k) * n[1] + j) * n[0] + i; }
+  // The position of cell (i, j, k) in a per-face array of the layer normal to d (direction d
+  // dropped, cells() / n[d] entries): the lower of the two remaining directions fastest.
+  std::size_t across(int d, int i, int j, int k) const {
+    return d == 0 ? std::size_t(j) + std::size_t(k) * std::size_t(n[1])
+         : d == 1 ? std::size_t(i) + std::size_t(k) * std::size_t(n[0])
+                  : std::size_t(i) + std::size_t(j) * std::size_t(n[0]);
+  }
   // Ghost width in direction d: none in the inactive z of a 2-D grid.
   int ghost_in(int d) const { return d < dim ? ghost : 0; }
 

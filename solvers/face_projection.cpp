@@ -56,11 +56,8 @@ void FaceProjection::set_boundary_potential(int face, std::vector<double> values
   if (values.empty()) { boundary_phi_[std::size_t(face)].clear(); return; }
   if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
     throw std::invalid_argument(std::string("a boundary potential on ") + face_name(face) + ", which is not an outflow face");
-  const int d = face_dir(face);
-  std::size_t count = 1;
-  for (int a = 0; a < grid_.dim; ++a)
-    if (a != d) count *= std::size_t(grid_.n[a]);
-  if (values.size() != count) throw std::invalid_argument("set_boundary_potential: one value per face");
+  if (values.size() != grid_.cells() / std::size_t(grid_.n[face_dir(face)]))
+    throw std::invalid_argument("set_boundary_potential: one value per face");
   boundary_phi_[std::size_t(face)] = std::move(values);
 }
 
@@ -74,8 +71,6 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstVie
     if (boundary_phi_[std::size_t(f)].empty()) continue;
     const int d = face_dir(f);
     const bool high = face_is_high(f);
-    const int a = d == 0 ? 1 : 0, b = d == 2 ? 1 : 2;  // the transverse directions, a < b
-    const int na = g.n[a];
     const double* pb = boundary_phi_[std::size_t(f)].data();
     const double sc = (high ? -2.0 : 2.0) * boundary_scale / g.h[d];
     const ConstView beta = work_[d == 0 ? "bx" : d == 1 ? "by" : "bz"].view(), m = work_["mask"].view();
@@ -84,11 +79,9 @@ SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstVie
     faces.lo[d] = high ? g.n[d] : 0;
     faces.hi[d] = faces.lo[d] + 1;
     parallel_for("proj_boundary_potential", faces, [=](int i, int j, int k) {
-      const int c[3] = {i, j, k};
       int cell[3] = {i, j, k};
       if (high) cell[d] -= 1;
-      const double v = pb[std::size_t(c[a]) + std::size_t(na) * std::size_t(b < g.dim ? c[b] : 0)];
-      u(i, j, k) += m(cell[0], cell[1], cell[2]) * beta(i, j, k) * sc * v;
+      u(i, j, k) += m(cell[0], cell[1], cell[2]) * beta(i, j, k) * sc * pb[g.across(d, i, j, k)];
     });
   }
   // f = S - D / V, so that the multigrid's V f is V S - D: the corrected net outflow is V S.

@@ -40,9 +40,8 @@ class FaceProjection {
   // hydrostatic pressure when phi is a pressure).
   SolveStats project(View ux, View uy, View uz, View phi, ConstView source = {}, double source_scale = 1.0,
                      double boundary_scale = 0.0);
-  // The potential on the Dirichlet face `face` (Face order), one value per face of it: index
-  // i + n_a j over its two transverse directions a < b (in 2-D the one transverse direction).
-  // Empty: 0 there.
+  // The potential on the Dirichlet face `face` (Face order), one value per face of it, in the
+  // order Grid::across gives. Empty: 0 there.
   void set_boundary_potential(int face, std::vector<double> values);
   // An absolute floor on the residual of later projections (Multigrid::set_absolute_tolerance).
   void set_absolute_tolerance(double abs_tol) { mg_->set_absolute_tolerance(abs_tol); }

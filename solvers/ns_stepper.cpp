@@ -170,25 +170,27 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
 
 NsStepper::~NsStepper() = default;
 
-// The ambient pressure at each outflow face's centre, for the initial pressure's projection.
+// The ambient pressure at each outflow face's centre (ambient_faces_), once: the initial
+// pressure's projection, the lagged acceleration of the cells beside and the callers' books read it.
 void NsStepper::set_ambient_pressure() {
   const Grid& g = s_.grid();
   for (int f = 0; f < 2 * g.dim; ++f) {
     const AmbientPressure& a = opt_.ambient[std::size_t(f)];
     if (bc_.face[std::size_t(f)].type != BcType::outflow || a.zero()) continue;
     const int d = face_dir(f);
-    const int ta = d == 0 ? 1 : 0, tb = d == 2 ? 1 : 2;
-    const int na = g.n[ta], nb = tb < g.dim ? g.n[tb] : 1;
-    std::vector<double> v(std::size_t(na) * std::size_t(nb));
-    for (int jb = 0; jb < nb; ++jb)
-      for (int ja = 0; ja < na; ++ja) {
-        double x[3] = {0, 0, 0};
-        x[d] = face_is_high(f) ? g.hi[d] : g.lo[d];
-        x[ta] = g.centre(ta, ja);
-        if (tb < g.dim) x[tb] = g.centre(tb, jb);
-        v[std::size_t(ja) + std::size_t(na) * std::size_t(jb)] = outlet_pressure(f, x[0], x[1], x[2]);
-      }
-    proj_.set_boundary_potential(f, std::move(v));
+    std::vector<double>& v = ambient_faces_[std::size_t(f)];
+    v.assign(g.cells() / std::size_t(g.n[d]), 0.0);
+    Box layer = cell_box(g.n);
+    layer.lo[d] = face_is_high(f) ? g.n[d] - 1 : 0;
+    layer.hi[d] = layer.lo[d] + 1;
+    for (int k = layer.lo[2]; k < layer.hi[2]; ++k)
+      for (int j = layer.lo[1]; j < layer.hi[1]; ++j)
+        for (int i = layer.lo[0]; i < layer.hi[0]; ++i) {
+          std::array<double, 3> x{g.centre(0, i), g.dim > 1 ? g.centre(1, j) : 0.0, g.dim > 2 ? g.centre(2, k) : 0.0};
+          x[std::size_t(d)] = face_is_high(f) ? g.hi[d] : g.lo[d];
+          v[g.across(d, i, j, k)] = a.at(opt_.gravity, x[0], x[1], x[2]);
+        }
+    proj_.set_boundary_potential(f, v);
   }
 }
 
@@ -888,16 +890,11 @@ void NsStepper::pressure_acceleration_from_pressure() {
     const double inv_h = 1.0 / g.h[d];
     const bool open_lo = !periodic && bc_.face[std::size_t(2 * d)].type == BcType::outflow;
     const bool open_hi = !periodic && bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
-    const AmbientPressure alo = opt_.ambient[std::size_t(2 * d)], ahi = opt_.ambient[std::size_t(2 * d + 1)];
-    const std::array<double, 3> gr = opt_.gravity;
-    const Grid gg = g;
-    auto point = [=](int i, int j, int k, bool high) {
-      std::array<double, 3> x{gg.centre(0, i), gg.dim > 1 ? gg.centre(1, j) : 0.0, gg.dim > 2 ? gg.centre(2, k) : 0.0};
-      x[std::size_t(d)] = high ? gg.hi[d] : gg.lo[d];
-      return x;
-    };
-    auto amb_lo = [=](int i, int j, int k) { const auto x = point(i, j, k, false); return alo.at(gr, x[0], x[1], x[2]); };
-    auto amb_hi = [=](int i, int j, int k) { const auto x = point(i, j, k, true); return ahi.at(gr, x[0], x[1], x[2]); };
+    // Each outlet's ambient pressure beside the cell (empty: p = 0 outside).
+    const std::vector<double>& alo_v = ambient_faces_[std::size_t(2 * d)];
+    const std::vector<double>& ahi_v = ambient_faces_[std::size_t(2 * d + 1)];
+    const double* alo = alo_v.empty() ? nullptr : alo_v.data();
+    const double* ahi = ahi_v.empty() ? nullptr : ahi_v.data();
     parallel_for("ns_gp_from_p", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { out(i, j, k) = 0.0; return; }
       const int c[3] = {i, j, k};
@@ -909,7 +906,8 @@ void NsStepper::pressure_acceleration_from_pressure() {
         if (!periodic && (nb[d] < 0 || nb[d] >= n)) {
           if (!(side == 0 ? open_lo : open_hi)) continue;
           // An outlet: its face holds the ambient pressure, half a cell away.
-          const double pb = side == 0 ? amb_lo(c[0], c[1], c[2]) : amb_hi(c[0], c[1], c[2]);
+          const double* amb = side == 0 ? alo : ahi;
+          const double pb = amb ? amb[g.across(d, i, j, k)] : 0.0;
           const double dp = side == 0 ? p(c[0], c[1], c[2]) - pb : pb - p(c[0], c[1], c[2]);
           sum += be(f[0], f[1], f[2]) * dp * 2.0 * inv_h;
           w += 1.0;

@@ -221,9 +221,11 @@ class NsStepper {
   // What the pressure projections did over the run (the BCG MAC projection's solves included).
   const FaceProjection::Counts& pressure_counts() const { return proj_.counts(); }
   const NsOptions& options() const { return opt_; }
-  // The pressure [Pa] an outflow face `face` holds at the point (x, y, z) of it (NsOptions::ambient).
-  double outlet_pressure(int face, double x, double y, double z) const {
-    return opt_.ambient[std::size_t(face)].at(opt_.gravity, x, y, z);
+  // The pressure [Pa] an outflow face `face` holds beside its cell (i, j, k) (NsOptions::ambient,
+  // at the face's centre).
+  double outlet_pressure(int face, int i, int j, int k) const {
+    const std::vector<double>& v = ambient_faces_[std::size_t(face)];
+    return v.empty() ? 0.0 : v[s_.grid().across(face_dir(face), i, j, k)];
   }
   // A run resumed after `steps` steps from a checkpoint (state() loaded, interior cells only):
   // the VOF sweeps continue in the order they would have, and the periodic duplicate of each
@@ -299,6 +301,7 @@ class NsStepper {
   StageHook hook_;
   std::string source_;
   FaceProjection proj_;
+  std::array<std::vector<double>, 6> ambient_faces_;  // each outflow face's ambient pressure (Grid::across); empty: 0
   std::unique_ptr<VofAdvection> vof_;
   std::unique_ptr<Implicit> implicit_;
   double change_rate_ = 0.0;

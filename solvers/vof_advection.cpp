@@ -104,9 +104,7 @@ void VofAdvection::sweep_kernel(int d, const Buffers& in, const Buffers& out, Co
   parallel_for("vof_sweep", cell_box(g.n), [=](int i, int j, int k) {
     const int di = d == 0, dj = d == 1, dk = d == 2;
     const int id = d == 0 ? i : d == 1 ? j : k;
-    const std::size_t across = d == 0 ? std::size_t(j) + std::size_t(k) * std::size_t(g.n[1])
-                             : d == 1 ? std::size_t(i) + std::size_t(k) * std::size_t(g.n[0])
-                                      : std::size_t(i) + std::size_t(j) * std::size_t(g.n[0]);
+    const std::size_t across = g.across(d, i, j, k);
     if (masks && fl(i, j, k) < 0.5) {  // a solid cell: no liquid, nothing through its faces
       o(i, j, k) = a(i, j, k);
       for (int c = 0; c < nq; ++c) qo[c](i, j, k) = q[c](i, j, k);

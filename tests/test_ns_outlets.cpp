@@ -66,58 +66,67 @@ Channel channel(int ny) {
   return {std::fabs(q / (U * H) - 1.0), err, perr};
 }
 
-// A box W x H full of liquid under gravity, open at the lid (y_hi) and at the side (x_hi). The
-// lid opens into air at p = 0 (the liquid's level is the lid), the side into `side` (the liquid
-// standing at the lid's level, or p = 0). The largest speed after 0.05 s [m/s].
-double still_box(const AmbientPressure& side) {
-  const double W = 0.02, H = 0.04, rho = 1000.0, g0 = 9.81;
-  const Grid g = Grid::make(Geometry::cartesian2, {16, 32, 1}, {0, 0, 0}, {W, H, 0}, 2);
-  FieldStore s(g);
+// The still tests' box, 0.02 x 0.04 m on 16 x 32 cells: walls at x_lo and the floor, outlets at
+// the side (x_hi) and the lid (y_hi).
+const Grid still_grid = Grid::make(Geometry::cartesian2, {16, 32, 1}, {0, 0, 0}, {0.02, 0.04, 0}, 2);
+
+BoundarySet still_boundaries() {
   BoundarySet bc;
   bc.face[x_lo].type = bc.face[y_lo].type = BcType::no_slip;
   bc.face[x_hi].type = bc.face[y_hi].type = BcType::outflow;
-  NsOptions o;
-  o.rho = rho;
-  o.mu = 1e-3;
-  o.gravity = {0, -g0, 0};
-  o.viscous = ViscousScheme::crank_nicolson;
-  o.pressure.tol = 1e-12;
-  o.ambient[x_hi] = side;
-  NsStepper ns(s, bc, o);
-  ns.project_initial();
-  run(ns, 50, 1e-3);
-  const ConstView u = s["u"].view(), v = s["v"].view();
+  return bc;
+}
+
+// The largest in-plane speed over the cells [m/s].
+double largest_speed(const FieldStore& s) {
+  const Grid& g = s.grid();
+  const ConstView u = s["u"].cview(), v = s["v"].cview();
   double umax = 0.0;
   for (int j = 0; j < g.n[1]; ++j)
     for (int i = 0; i < g.n[0]; ++i) umax = std::max({umax, std::fabs(u(i, j, 0)), std::fabs(v(i, j, 0))});
   return umax;
 }
 
-// Two fluids, 1000:1, carried by the consistent transport: liquid up to 0.03 m of a 0.04 m box,
+// The box full of liquid under gravity, open at the lid (y_hi) and at the side (x_hi). The
+// lid opens into air at p = 0 (the liquid's level is the lid), the side into `side` (the liquid
+// standing at the lid's level, or p = 0). The largest speed after 0.05 s [m/s].
+double still_box(const AmbientPressure& side) {
+  FieldStore s(still_grid);
+  NsOptions o;
+  o.rho = 1000.0;
+  o.mu = 1e-3;
+  o.gravity = {0, -9.81, 0};
+  o.viscous = ViscousScheme::crank_nicolson;
+  o.pressure.tol = 1e-12;
+  o.ambient[x_hi] = side;
+  NsStepper ns(s, still_boundaries(), o);
+  ns.project_initial();
+  run(ns, 50, 1e-3);
+  return largest_speed(s);
+}
+
+// Two fluids, 1000:1, carried by the consistent transport: liquid up to 0.03 m of the box,
 // air above, the lid open into the air at p = 0 (alpha 0 outside), the side open below the level (a
 // solid wall, two columns thick, closes it above) into `side`. The largest speed after `steps`
 // steps of 1 ms [m/s].
 double still_pool(const AmbientPressure& side, int steps) {
-  const double W = 0.02, H = 0.04, L = 0.03, g0 = 9.81;
-  const Grid g = Grid::make(Geometry::cartesian2, {16, 32, 1}, {0, 0, 0}, {W, H, 0}, 2);
+  const double L = 0.03;
+  const Grid& g = still_grid;
   FieldStore s(g);
-  BoundarySet bc;
-  bc.face[x_lo].type = bc.face[y_lo].type = BcType::no_slip;
-  bc.face[x_hi].type = bc.face[y_hi].type = BcType::outflow;
   NsOptions o;
   o.rho = 1000.0;
   o.mu = 1e-3;
   o.two_fluid = true;
   o.rho_air = 1.0;
   o.mu_air = 1.8e-5;
-  o.gravity = {0, -g0, 0};
+  o.gravity = {0, -9.81, 0};
   o.momentum = MomentumTransport::consistent;
   o.viscous = ViscousScheme::crank_nicolson;
   o.pressure.pcg = true;
   o.pressure.tol = 1e-12;
   o.ambient[x_hi] = side;
   o.ambient[y_hi].alpha = 0.0;
-  NsStepper ns(s, bc, o);
+  NsStepper ns(s, still_boundaries(), o);
   std::vector<unsigned char> solid(g.cells(), 0);
   const View a = s["alpha"].view();
   for (int j = 0; j < g.n[1]; ++j)
@@ -128,11 +137,7 @@ double still_pool(const AmbientPressure& side, int steps) {
   ns.set_solid(solid, 0.0);
   ns.project_initial();
   run(ns, steps, 1e-3);
-  const ConstView u = s["u"].view(), v = s["v"].view();
-  double umax = 0.0;
-  for (int j = 0; j < g.n[1]; ++j)
-    for (int i = 0; i < g.n[0]; ++i) umax = std::max({umax, std::fabs(u(i, j, 0)), std::fabs(v(i, j, 0))});
-  return umax;
+  return largest_speed(s);
 }
 
 }  // namespace
