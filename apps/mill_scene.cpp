@@ -63,6 +63,11 @@ Schema mill_schema() {
          "suspension standing at that level neither leaves nor enters. At or below the screen's lower edge: a free "
          "discharge into air, p = 0 over the screen (the hydrostatic pressure inside drives the liquid out below and in "
          "above). Not within the screen's height").non_negative();
+  s.boolean("mill.screen_one_way", false,
+            "the screen lets nothing in (with mill.throughput > 0): each of its faces is a check valve that closes where the "
+            "suspension or air would flow back into the chamber and opens again once the chamber's pressure would drive the "
+            "flow out (false: a plain pressure outlet, through which the product line's suspension flows back where the "
+            "chamber's pressure is the lower; docs/mill.md, the screen)");
   s.boolean("mill.vent", false,
             "the lid opens into the atmosphere (p = 0 there): air enters and leaves above the suspension, whose level "
             "follows what the feed brings and the screen takes (false: the air is a sealed cushion under a closed lid). "
@@ -281,6 +286,7 @@ class MillModel final : public Model {
       f.ambient[x_hi].alpha = 1.0;  // the line's suspension flows back in, not the air of a screen cell
     }
     if (vent_) f.ambient[y_hi].alpha = 0.0;  // the atmosphere's air
+    f.one_way[x_hi] = wall_cols_ > 0 && scene.get_bool("mill.screen_one_way");
     level_ = scene.get_real("mill.suspension_level");
     if (!(level_ <= H_)) scene.error("mill.suspension_level", "above the lid (grid.hi[1])");
     MillCouplingOptions m;

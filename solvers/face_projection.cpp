@@ -42,10 +42,14 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
     // On a periodic direction face n is face 0: both take face 0's value, as the solver does.
     const bool periodic = pbc_.face[std::size_t(2 * d)] == PoissonBcType::periodic;
     const int n = g.n[d];
+    const unsigned char* shut_lo = closed_[std::size_t(2 * d)].empty() ? nullptr : closed_[std::size_t(2 * d)].data();
+    const unsigned char* shut_hi = closed_[std::size_t(2 * d + 1)].empty() ? nullptr : closed_[std::size_t(2 * d + 1)].data();
     parallel_for("proj_beta", faces, [=](int i, int j, int k) {
       int src[3] = {i, j, k};
-      if (periodic && src[d] == n) src[d] = 0;
-      out(i, j, k) = in(src[0], src[1], src[2]);
+      const int f = src[d];
+      if (periodic && f == n) src[d] = 0;
+      const unsigned char* shut = f == 0 ? shut_lo : f == n ? shut_hi : nullptr;
+      out(i, j, k) = shut && shut[g.across(d, i, j, k)] ? 0.0 : in(src[0], src[1], src[2]);
     });
   }
   mg_->set_coefficients(work_["zero"].view(), work_["bx"].view(), work_["by"].view(),
@@ -59,6 +63,15 @@ void FaceProjection::set_boundary_potential(int face, std::vector<double> values
   if (values.size() != grid_.cells() / std::size_t(grid_.n[face_dir(face)]))
     throw std::invalid_argument("set_boundary_potential: one value per face");
   boundary_phi_[std::size_t(face)] = std::move(values);
+}
+
+void FaceProjection::set_closed_faces(int face, std::vector<unsigned char> closed) {
+  if (closed.empty()) { closed_[std::size_t(face)].clear(); return; }
+  if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
+    throw std::invalid_argument(std::string("closed faces on ") + face_name(face) + ", which is not an outflow face");
+  if (closed.size() != grid_.cells() / std::size_t(grid_.n[face_dir(face)]))
+    throw std::invalid_argument("set_closed_faces: one flag per face");
+  closed_[std::size_t(face)] = std::move(closed);
 }
 
 SolveStats FaceProjection::project(View ux, View uy, View uz, View phi, ConstView source, double source_scale,

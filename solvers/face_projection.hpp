@@ -43,6 +43,11 @@ class FaceProjection {
   // The potential on the Dirichlet face `face` (Face order), one value per face of it, in the
   // order Grid::across gives. Empty: 0 there.
   void set_boundary_potential(int face, std::vector<double> values);
+  // Closes faces of the Dirichlet face `face` (one flag per face, in the order Grid::across
+  // gives; nonzero: closed): from the next set_coefficient on, the operator has no conductance
+  // across them and project() leaves their velocity as given (the caller's 0: a wall). A one-way
+  // outlet (NsOptions::one_way) closes where the flow would enter. Empty: every face open.
+  void set_closed_faces(int face, std::vector<unsigned char> closed);
   // An absolute floor on the residual of later projections (Multigrid::set_absolute_tolerance).
   void set_absolute_tolerance(double abs_tol) { mg_->set_absolute_tolerance(abs_tol); }
   // max over cells of |sum_f A_f U_f| / V [1/s]: the discrete divergence.
@@ -62,6 +67,7 @@ class FaceProjection {
   FieldStore work_;  // "zero" (a), "rhs", "mask", "bx", "by", "bz" (beta in the solver's layout)
   Counts counts_;
   std::array<std::vector<double>, 6> boundary_phi_;
+  std::array<std::vector<unsigned char>, 6> closed_;
 };
 
 }  // namespace slurry

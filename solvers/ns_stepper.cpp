@@ -59,6 +59,10 @@ NsStepper::NsStepper(FieldStore& store, const BoundarySet& bc, NsOptions options
     if (t == BcType::dirichlet || t == BcType::neumann)
       throw std::invalid_argument(std::string("the incompressible stepper takes periodic, no_slip, free_slip, axis, inflow and outflow faces; ") +
                                   face_name(f) + " is " + bc_name(t));
+    if (opt_.one_way[std::size_t(f)] && t != BcType::outflow)
+      throw std::invalid_argument(std::string("a one-way outlet on ") + face_name(f) + ", which is not an outflow face but " + bc_name(t));
+    if (opt_.one_way[std::size_t(f)] && opt_.bcg)
+      throw std::invalid_argument("a one-way outlet takes the Heun stages, not Bell-Colella-Glaz");
   }
   nc_ = g.dim + (opt_.swirl ? 1 : 0);
   variable_ = opt_.two_fluid;
@@ -192,6 +196,63 @@ void NsStepper::set_ambient_pressure() {
         }
     proj_.set_boundary_potential(f, v);
   }
+}
+
+// The one-way outlets' valves for the step of dt from t^n (NsOptions::one_way), from the time
+// level alone: U^n on each face beside a fluid cell, the cell's velocity and pressure. Returns
+// whether any face changed (the projection's coefficient must then be set again).
+bool NsStepper::update_outlet_valves(double dt) {
+  const Grid& g = s_.grid();
+  const ConstView m = fluid();
+  const ConstView p = s_[cell_field("p")].cview();
+  bool changed = false, other_outlet = false;
+  int open = 0;
+  closed_count_ = one_way_count_ = 0;
+  double best = -1e300;
+  int best_face = -1;
+  std::size_t best_at = 0;
+  for (int f = 0; f < 2 * g.dim; ++f) {
+    if (bc_.face[std::size_t(f)].type != BcType::outflow) continue;
+    if (!opt_.one_way[std::size_t(f)]) { other_outlet = true; continue; }
+    const int d = face_dir(f);
+    const bool high = face_is_high(f);
+    const double sign = high ? 1.0 : -1.0;
+    const ConstView U = s_[face_field("U_adv_", d)].cview(), u = s_[vel_[std::size_t(d)]].cview();
+    const ConstView be = s_[face_field("beta_", d)].cview();
+    std::vector<unsigned char>& shut = closed_[std::size_t(f)];
+    if (shut.empty()) shut.assign(g.cells() / std::size_t(g.n[d]), 0);
+    Box layer = cell_box(g.n);
+    layer.lo[d] = high ? g.n[d] - 1 : 0;
+    layer.hi[d] = layer.lo[d] + 1;
+    for (int k = layer.lo[2]; k < layer.hi[2]; ++k)
+      for (int j = layer.lo[1]; j < layer.hi[1]; ++j)
+        for (int i = layer.lo[0]; i < layer.hi[0]; ++i) {
+          const std::size_t at = g.across(d, i, j, k);
+          if (m.p && m(i, j, k) < 0.5) { shut[at] = 0; continue; }  // a solid's wall either way
+          int fi[3] = {i, j, k};
+          if (high) fi[d] += 1;
+          const double out = sign * U(fi[0], fi[1], fi[2]);
+          // What the face would let out over the step if it were open: the cell's velocity
+          // towards it and the pressure difference across its half cell.
+          const double trial = sign * u(i, j, k) + dt * be(fi[0], fi[1], fi[2]) * 2.0 * (p(i, j, k) - outlet_pressure(f, i, j, k)) / g.h[d];
+          const bool close = out < 0.0 || (out == 0.0 && !(trial > 0.0));
+          changed = changed || (shut[at] != 0) != close;
+          shut[at] = close ? 1 : 0;
+          ++one_way_count_;
+          if (close) ++closed_count_;
+          else ++open;
+          const double rank = out > 0.0 ? 1e300 : trial;
+          if (rank > best) { best = rank; best_face = f; best_at = at; }
+        }
+  }
+  if (open == 0 && !other_outlet && best_face >= 0) {
+    closed_[std::size_t(best_face)][best_at] = 0;
+    --closed_count_;
+    changed = true;
+  }
+  for (int f = 0; f < 2 * g.dim; ++f)
+    if (opt_.one_way[std::size_t(f)]) proj_.set_closed_faces(f, closed_[std::size_t(f)]);
+  return changed;
 }
 
 void NsStepper::set_solid(const std::vector<unsigned char>& solid_cells, double omega) {
@@ -426,6 +487,8 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
     const bool periodic = bc_.periodic(d);
     const bool open_lo = bc_.face[std::size_t(2 * d)].type == BcType::outflow;
     const bool open_hi = bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
+    const unsigned char* shut_lo = closed_[std::size_t(2 * d)].empty() ? nullptr : closed_[std::size_t(2 * d)].data();
+    const unsigned char* shut_hi = closed_[std::size_t(2 * d + 1)].empty() ? nullptr : closed_[std::size_t(2 * d + 1)].data();
     const double sc = boundary_scale;
     parallel_for("ns_face_values", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
@@ -441,7 +504,9 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
         if (pre_too) P(i, j, k) = v;
         return;
       }
-      if ((f == 0 && open_lo && hi_fluid) || (f == n && open_hi && lo_fluid)) {
+      // (A one-way outlet's closed face is a wall: the branch below.)
+      const bool shut = (f == 0 && shut_lo && shut_lo[g.across(d, i, j, k)]) || (f == n && shut_hi && shut_hi[g.across(d, i, j, k)]);
+      if (!shut && ((f == 0 && open_lo && hi_fluid) || (f == n && open_hi && lo_fluid))) {
         const double v = f == 0 ? q(hi[0], hi[1], hi[2]) : q(lo[0], lo[1], lo[2]);
         U(i, j, k) = v;
         if (pre_too) P(i, j, k) = v;
@@ -787,7 +852,8 @@ SolveStats NsStepper::step(double dt) {
   const profile::Scope scope("ns: step");
   const Grid g = s_.grid();
   theta_step_ = opt_.viscous == ViscousScheme::automatic && dt <= explicit_viscous_dt_ ? 0.0 : theta_;
-  if ((!beta_external_.empty() || !beta_factor_.empty()) && !variable_) set_projection_faces();  // two fluids: in properties()
+  const bool valves = update_outlet_valves(dt);
+  if ((valves || !beta_external_.empty() || !beta_factor_.empty()) && !variable_) set_projection_faces();  // two fluids: in properties()
   // The projections iterate on the candidate potentials, starting from the current ones.
   copy_field(cell_field("phi"), cell_field("phi__next"));
   // alpha moves first, by U_adv: the exactly divergence-free face velocities of u^n, left by the
@@ -895,6 +961,8 @@ void NsStepper::pressure_acceleration_from_pressure() {
     const std::vector<double>& ahi_v = ambient_faces_[std::size_t(2 * d + 1)];
     const double* alo = alo_v.empty() ? nullptr : alo_v.data();
     const double* ahi = ahi_v.empty() ? nullptr : ahi_v.data();
+    const unsigned char* shut_lo = closed_[std::size_t(2 * d)].empty() ? nullptr : closed_[std::size_t(2 * d)].data();
+    const unsigned char* shut_hi = closed_[std::size_t(2 * d + 1)].empty() ? nullptr : closed_[std::size_t(2 * d + 1)].data();
     parallel_for("ns_gp_from_p", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { out(i, j, k) = 0.0; return; }
       const int c[3] = {i, j, k};
@@ -905,6 +973,8 @@ void NsStepper::pressure_acceleration_from_pressure() {
         f[d] += side;
         if (!periodic && (nb[d] < 0 || nb[d] >= n)) {
           if (!(side == 0 ? open_lo : open_hi)) continue;
+          const unsigned char* shut = side == 0 ? shut_lo : shut_hi;
+          if (shut && shut[g.across(d, i, j, k)]) continue;  // a one-way outlet's closed face: a wall
           // An outlet: its face holds the ambient pressure, half a cell away.
           const double* amb = side == 0 ? alo : ahi;
           const double pb = amb ? amb[g.across(d, i, j, k)] : 0.0;

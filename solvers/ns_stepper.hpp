@@ -121,6 +121,16 @@ struct NsOptions {
   // Per face (Face order), what lies outside an outflow face; ignored on other faces. The initial
   // pressure takes it as its value there, and each projection's increment keeps it (0 there).
   std::array<AmbientPressure, 6> ambient{};
+  // Per face (Face order), an outflow face that lets nothing in (a check valve on each of its
+  // faces, OpenFOAM's inletOutlet in spirit): each step, before its projections, a face whose
+  // flow U^n entered is closed (a wall: no normal velocity, no conductance in the projection),
+  // and a closed face opens again once the flow would leave through it, u_c + dt beta 2 (p_c -
+  // p_b) / h > 0 with the adjacent cell's outward velocity u_c and pressure p_c, the face's
+  // ambient pressure p_b and 1/rho beta. Decided from the time level alone (a closed face is one
+  // whose U^n is exactly 0), so a restart repeats it. Should every face of every outlet be closed,
+  // the one with the largest such outflow stays open, so that the pressure keeps a level.
+  // Heun stages only (not ns.bcg).
+  std::array<bool, 6> one_way{};
 };
 
 // Which limit set dt, for the log.
@@ -220,6 +230,15 @@ class NsStepper {
   const SolveStats& last_viscous_stats() const { return visc_stats_; }
   // What the pressure projections did over the run (the BCG MAC projection's solves included).
   const FaceProjection::Counts& pressure_counts() const { return proj_.counts(); }
+  // The one-way outlets' faces (NsOptions::one_way) beside a fluid cell that the step being
+  // taken (or the last one) closed, and all of them.
+  int closed_outlet_faces() const { return closed_count_; }
+  int one_way_outlet_faces() const { return one_way_count_; }
+  // Whether the face of outlet `face` beside cell (i, j, k) is closed (a one-way outlet's valve).
+  bool outlet_face_closed(int face, int i, int j, int k) const {
+    const std::vector<unsigned char>& v = closed_[std::size_t(face)];
+    return !v.empty() && v[s_.grid().across(face_dir(face), i, j, k)] != 0;
+  }
   const NsOptions& options() const { return opt_; }
   // The pressure [Pa] an outflow face `face` holds beside its cell (i, j, k) (NsOptions::ambient,
   // at the face's centre).
@@ -261,6 +280,7 @@ class NsStepper {
                                     double source_scale, double boundary_scale, double ambient_scale = 0.0);
   void set_inflow_faces();
   void set_ambient_pressure();
+  bool update_outlet_valves(double dt);
   void copy_last_faces(bool to_cells);
   SolveStats step_heun(double dt);
   SolveStats step_bcg(double dt);
@@ -302,6 +322,8 @@ class NsStepper {
   std::string source_;
   FaceProjection proj_;
   std::array<std::vector<double>, 6> ambient_faces_;  // each outflow face's ambient pressure (Grid::across); empty: 0
+  std::array<std::vector<unsigned char>, 6> closed_;  // a one-way outlet's closed faces (Grid::across); empty: none
+  int closed_count_ = 0, one_way_count_ = 0;
   std::unique_ptr<VofAdvection> vof_;
   std::unique_ptr<Implicit> implicit_;
   double change_rate_ = 0.0;

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "core/boundary.hpp"
@@ -28,11 +30,12 @@ struct Channel {
   double rate_error;     // |Q - Q_exact| / Q_exact
   double profile_error;  // max |u - u_exact| over the cells [m/s]
   double inlet_pressure_error;  // |p(first cell) - exact| / dp
+  int closed;            // the far end's faces closed at some step (a check valve there)
 };
 
 // A plane channel L x H between no-slip walls, both ends outlets: p = dp outside x = 0, 0 outside
 // x = L. Developed from rest over 2.5 diffusion times H^2 / nu (the slowest mode decays by e^-25).
-Channel channel(int ny) {
+Channel channel(int ny, bool one_way_end = false) {
   const double L = 0.02, H = 0.01, dp = 10.0, mu = 0.1, rho = 1000.0;
   const int nx = 2 * ny;
   const Grid g = Grid::make(Geometry::cartesian2, {nx, ny, 1}, {0, 0, 0}, {L, H, 0}, 2);
@@ -47,12 +50,19 @@ Channel channel(int ny) {
   o.pressure.tol = 1e-12;
   o.viscous_solver.tol = 1e-12;
   o.ambient[x_lo].p = dp;
+  o.one_way[x_hi] = one_way_end;
   NsStepper ns(s, bc, o);
   ns.project_initial();
   const double nu = mu / rho, t_end = 2.5 * H * H / nu;
   const double U = dp * H * H / (12.0 * mu * L);  // the mean velocity of the developed flow
   const double dt = 0.5 * g.h[0] / (1.5 * U);
-  run(ns, int(std::ceil(t_end / dt)), t_end / std::ceil(t_end / dt));
+  const int steps = int(std::ceil(t_end / dt));
+  int closed = 0;
+  for (int step = 0; step < steps; ++step) {
+    ns.step(t_end / steps);
+    ns.commit();
+    closed = std::max(closed, ns.closed_outlet_faces());
+  }
   const ConstView u = s["u"].view(), p = s["p"].view();
   const ConstView Ux = s["U_adv_x"].view();
   double q = 0.0, err = 0.0, perr = 0.0;
@@ -63,7 +73,7 @@ Channel channel(int ny) {
     for (int i = 0; i < nx; ++i) err = std::max(err, std::fabs(u(i, j, 0) - exact));
     perr = std::max(perr, std::fabs(p(0, j, 0) - dp * (1.0 - g.centre(0, 0) / L)) / dp);
   }
-  return {std::fabs(q / (U * H) - 1.0), err, perr};
+  return {std::fabs(q / (U * H) - 1.0), err, perr, closed};
 }
 
 // The still tests' box, 0.02 x 0.04 m on 16 x 32 cells: walls at x_lo and the floor, outlets at
@@ -140,7 +150,106 @@ double still_pool(const AmbientPressure& side, int steps) {
   return largest_speed(s);
 }
 
+// The still test's box sealed at the lid (no-slip), fed through its floor at `feed` [m/s] (0: a
+// wall), its side (x_hi) an outlet into a medium twice the liquid's density standing to the lid
+// (p = 0 there): its hydrostatic pressure exceeds the liquid's below the lid, so a plain outlet
+// lets it in below and the liquid out above. With `one_way` the side is a check valve. 50 steps
+// of 1 ms; the volumes are counted over the last 40.
+struct Valve {
+  double speed;        // the largest speed at the end [m/s]
+  double inflow;       // the volume that entered through the side [m^2]
+  double outflow;      // the volume that left through it [m^2]
+  double fed;          // the volume fed through the floor [m^2]
+  int closed, faces;   // the side's faces closed at the end, of all of them
+  bool top_open;       // whether the side's top face is open at the end
+};
+
+Valve valve_box(bool one_way, double feed) {
+  const Grid& g = still_grid;
+  FieldStore s(g);
+  BoundarySet bc;
+  bc.face[x_lo].type = bc.face[y_hi].type = BcType::no_slip;
+  bc.face[y_lo].type = feed > 0.0 ? BcType::inflow : BcType::no_slip;
+  bc.face[y_lo].velocity = {0.0, feed, 0.0};
+  bc.face[x_hi].type = BcType::outflow;
+  NsOptions o;
+  o.rho = 1000.0;
+  o.mu = 1e-3;
+  o.gravity = {0, -9.81, 0};
+  o.viscous = ViscousScheme::crank_nicolson;
+  o.pressure.tol = 1e-12;
+  o.ambient[x_hi].rho = 2000.0;
+  o.ambient[x_hi].origin = {0.0, 0.04, 0.0};
+  o.one_way[x_hi] = one_way;
+  NsStepper ns(s, bc, o);
+  ns.project_initial();
+  const double dt = 1e-3;
+  const int steps = 50, settle = 10;
+  Valve r{0.0, 0.0, 0.0, 0.0, 0, 0, false};
+  for (int step = 0; step < steps; ++step) {
+    ns.step(dt);
+    ns.commit();
+    if (step < settle) continue;
+    const ConstView U = s["U_adv_x"].cview();  // (commit swaps the buffers)
+    for (int j = 0; j < g.n[1]; ++j) {
+      const double q = U(g.n[0], j, 0) * g.h[1] * dt;
+      (q > 0.0 ? r.outflow : r.inflow) += std::fabs(q);
+    }
+    r.fed += feed * (g.hi[0] - g.lo[0]) * dt;
+  }
+  r.speed = largest_speed(s);
+  r.closed = ns.closed_outlet_faces();
+  r.faces = ns.one_way_outlet_faces();
+  r.top_open = !ns.outlet_face_closed(x_hi, g.n[0] - 1, g.n[1] - 1, 0);
+  return r;
+}
+
 }  // namespace
+
+TEST_CASE("ns.one_way_outlet_lets_nothing_in") {
+  // The side's medium stands 2000 kg/m^3 to the lid, the liquid 1000 inside: at the floor its
+  // pressure is 392 Pa above the liquid's column. A plain outlet runs an exchange flow through
+  // the side; a check valve closes each face the flow would enter. The valves act on the last
+  // step's flow (a face that turns inward lets one step in), so they close from the floor up over
+  // the first steps (measured: all but the top one by the sixth); the volumes are counted after
+  // the tenth. Sealed (no feed), the liquid has nowhere to go: only the top face, where the
+  // liquid's pressure is the higher, stays open, and what flows through it is the solves'
+  // round-off; the first steps' transient leaves a circulation that decays viscously. Fed through
+  // the floor, what is fed leaves through the side and nothing enters it.
+  const Valve plain = valve_box(false, 0.0), sealed = valve_box(true, 0.0);
+  const double feed = 1e-3;  // [m/s]
+  const Valve plain_fed = valve_box(false, feed), fed = valve_box(true, feed);
+  MESSAGE("sealed: plain outlet " << plain.speed << " m/s, " << plain.inflow << " m^2 in; one-way " << sealed.speed
+                                  << " m/s, " << sealed.inflow << " m^2 in, " << sealed.closed << " of " << sealed.faces
+                                  << " faces closed");
+  MESSAGE("fed " << fed.fed << " m^2: plain outlet " << plain_fed.inflow << " m^2 in, " << plain_fed.outflow
+                 << " out; one-way " << fed.inflow << " in, " << fed.outflow << " out, " << fed.closed << " of "
+                 << fed.faces << " faces closed, " << fed.speed << " m/s");
+  CHECK(plain.speed > 0.5);
+  CHECK(plain.inflow > 1e-4);
+  CHECK(sealed.inflow < 1e-9 * plain.inflow);
+  CHECK(sealed.outflow < 1e-9 * plain.inflow);
+  CHECK(sealed.speed < 0.1 * plain.speed);
+  CHECK(sealed.faces == still_grid.n[1]);
+  CHECK(sealed.closed == sealed.faces - 1);
+  CHECK(sealed.top_open);
+  CHECK(plain_fed.outflow > 10.0 * plain_fed.fed);
+  CHECK(fed.inflow < 1e-9 * plain_fed.inflow);
+  CHECK(fed.outflow == doctest::Approx(fed.fed).epsilon(1e-8));
+  CHECK(fed.closed > fed.faces / 2);
+  CHECK(fed.top_open);
+}
+
+TEST_CASE("ns.one_way_outlet_with_the_flow_leaving_is_the_plain_outlet") {
+  // The Poiseuille channel's far end as a check valve: the flow leaves there everywhere, so no
+  // face closes and the run is the plain outlet's to the last bit.
+  const Channel plain = channel(8, false), valve = channel(8, true);
+  MESSAGE("flow rate off by " << plain.rate_error << " (plain), " << valve.rate_error << " (one-way); faces closed "
+                              << valve.closed);
+  CHECK(valve.rate_error == plain.rate_error);
+  CHECK(valve.profile_error == plain.profile_error);
+  CHECK(valve.closed == 0);
+}
 
 TEST_CASE("ns.pressure_driven_channel_between_two_outlets_is_poiseuille") {
   // dp = 10 Pa over 2 cm of a 1 cm channel, mu = 0.1 Pa s: U = dp H^2 / (12 mu L) = 0.0417 m/s,
