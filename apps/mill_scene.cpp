@@ -63,7 +63,7 @@ Schema mill_schema() {
          "suspension standing at that level neither leaves nor enters. At or below the screen's lower edge: a free "
          "discharge into air, p = 0 over the screen (the hydrostatic pressure inside drives the liquid out below and in "
          "above). Not within the screen's height").non_negative();
-  s.boolean("mill.screen_one_way", false,
+  s.boolean("mill.screen_one_way", true,
             "the screen lets nothing in (with mill.throughput > 0): each of its faces is a check valve that closes where the "
             "suspension or air would flow back into the chamber and opens again once the chamber's pressure would drive the "
             "flow out (false: a plain pressure outlet, through which the product line's suspension flows back where the "
@@ -377,7 +377,7 @@ class MillModel final : public Model {
             {"loss_transport_fluid", loss_transport_f_}, {"loss_transport_beads", loss_transport_b_},
             {"loss_cells_from_faces", loss_cells_from_faces_}, {"heat_withheld", heat_withheld_},
             {"rotor_impulse", rotor_impulse_}, {"housing_impulse", housing_impulse_}, {"displacement_work", displacement_work_},
-            {"suspension_displaced", suspension_displaced_}};
+            {"suspension_displaced", suspension_displaced_}, {"screen_one_way", fluid_->options().one_way[x_hi] ? 1.0 : 0.0}};
   }
   std::string restart_refusal(const std::map<std::string, double>& r) const override {
     if (!r.count("work_laplacian_flux"))
@@ -392,6 +392,12 @@ class MillModel final : public Model {
       return "was written before the mill booked the beads' shaft work as their step applied it (2026-12-24): its work "
              "is a trapezoid of the state's tractions, which the run would go on mixing with the new booking; run the scene "
              "again from its start";
+    if (!r.count("screen_one_way") && wall_cols_ > 0)
+      return "was written before the screen's faces became check valves (mill.screen_one_way, 2026-12-25): its screen "
+             "was a plain pressure outlet, and the run would go on with the valves; run the scene again from its start";
+    if (r.count("screen_one_way") && (r.at("screen_one_way") != 0.0) != fluid_->options().one_way[x_hi])
+      return std::string("was written with mill.screen_one_way = ") + (r.at("screen_one_way") != 0.0 ? "true" : "false") +
+             ", which this run's scene does not have: the screen would change mid-run; restart with the key as it was";
     if (!r.count("displacement_work") || !r.count("suspension_displaced"))
       return "was written before the mill.csv rows gained the displaced volume's work (2026-12-24): the run would read "
              "none of its rows back; run the scene again from its start";
@@ -715,7 +721,7 @@ class MillModel final : public Model {
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
     double kinetic_outflux = 0;  // its kinetic part, rho |u|^2 / 2 U A [W]
   };
-  static constexpr int columns = 40;
+  static constexpr int columns = 41;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
@@ -732,6 +738,7 @@ class MillModel final : public Model {
     double rotor_impulse;    // the rotor's angular impulse on both phases [N m s], booked as the work
     double housing_impulse;  // the housing's [N m s], booked as the rotor's
     double displacement_work;  // the pressure's work on the displaced volume [J] (mill.displaced_volume)
+    double screen_closed;      // the screen's faces its valves closed for the last step (mill.screen_one_way)
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -1214,7 +1221,7 @@ class MillModel final : public Model {
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
             buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum, q.power_partly_empty,
             loss_transport_f_, loss_transport_b_, loss_cells_from_faces_, heat_withheld_, rotor_impulse_, housing_impulse_,
-            displacement_work_};
+            displacement_work_, double(fluid_->closed_outlet_faces())};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
@@ -1222,7 +1229,7 @@ class MillModel final : public Model {
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
            "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum,power_partly_empty,"
            "loss_transport_fluid,loss_transport_beads,loss_cells_from_faces,heat_withheld,rotor_impulse,housing_impulse,"
-           "displacement_work\n";
+           "displacement_work,screen_closed_faces\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1235,7 +1242,7 @@ class MillModel final : public Model {
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
                                  r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum, r.power_partly_empty,
                                  r.loss_transport_f, r.loss_transport_b, r.loss_cells_from_faces, r.heat_withheld,
-                                 r.rotor_impulse, r.housing_impulse, r.displacement_work};
+                                 r.rotor_impulse, r.housing_impulse, r.displacement_work, r.screen_closed};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1252,7 +1259,7 @@ class MillModel final : public Model {
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
                          v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31], v[32],
-                         v[33], v[34], v[35], v[36], v[37], v[38], v[39]});
+                         v[33], v[34], v[35], v[36], v[37], v[38], v[39], v[40]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
