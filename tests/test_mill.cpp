@@ -993,6 +993,68 @@ TEST_CASE("mill.restart_refuses_a_checkpoint_of_earlier_books") {
   CHECK(resumed.outcome.code == exit_ok);
 }
 
+TEST_CASE("mill.restart_refuses_a_checkpoint_of_the_other_screen") {
+  // The screen's valves (mill.screen_one_way, 2026-12-25) change what a fed mill does: a
+  // checkpoint written before them (no model.screen_one_way), or with the key's other value,
+  // would go on with another screen than the one it began with. Both are refused (exit 2), and
+  // the checkpoint as written goes on.
+  const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
+  const auto dir = slurry::test::scratch_dir("mill_screen_checkpoint");
+  const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0", "time.t_end=0.004"};
+  const slurry::test::Ran first = slurry::test::run_file(file, sets, dir.string());
+  REQUIRE(first.outcome.code == exit_ok);
+  const Snapshot s = read_snapshot((dir / "checkpoint.h5").string());
+  REQUIRE(s.meta.reals.count("model.screen_one_way") == 1);
+  CHECK(s.meta.reals.at("model.screen_one_way") == 1.0);
+  FieldStore store(s.grid);
+  std::vector<std::string> names;
+  for (const auto& [name, f] : s.fields) {
+    load_field(s, name, store.add(name, f.unit));
+    names.push_back(name);
+  }
+  SnapshotMeta old = s.meta;
+  old.reals.erase("model.screen_one_way");
+  const std::string old_file = (dir / "old_checkpoint.h5").string();
+  write_snapshot(old_file, store, names, old);
+  auto longer = sets;
+  longer.back() = "time.t_end=0.008";
+  auto plain = longer;
+  plain.push_back("mill.screen_one_way=false");
+  const std::string csv_before = test::read_text(dir / "mill.csv");
+  const std::pair<std::vector<std::string>, std::string> cases[2] = {{longer, old_file},
+                                                                     {plain, (dir / "checkpoint.h5").string()}};
+  const char* why[2] = {"2026-12-25", "mill.screen_one_way = true"};
+  for (int c = 0; c < 2; ++c) {
+    CAPTURE(c);
+    LoadedScene l = load_scene_file(file, cases[c].first);
+    RunOptions opt;
+    opt.out_dir = dir.string();
+    opt.restart = cases[c].second;
+    opt.quiet = true;
+    const RunOutcome refused = run_scene(l, opt);
+    MESSAGE(refused.message);
+    CHECK(refused.code == exit_invalid);
+    CHECK(refused.message.find(why[c]) != std::string::npos);
+    CHECK(test::read_text(dir / "mill.csv") == csv_before);
+  }
+  const slurry::test::Ran resumed = slurry::test::run_file(file, longer, dir.string(), (dir / "checkpoint.h5").string());
+  CHECK(resumed.outcome.code == exit_ok);
+  // The valves worked in this run: the screen's faces closed at some step (mill.csv's column).
+  const std::string csv = test::read_text(dir / "mill.csv");
+  const std::size_t header_end = csv.find('\n');
+  CHECK(csv.substr(0, header_end).find(",screen_closed_faces") != std::string::npos);
+  double closed_max = 0.0;
+  std::size_t at = header_end + 1;
+  while (at < csv.size()) {
+    const std::size_t end = csv.find('\n', at);
+    const std::string line = csv.substr(at, end - at);
+    closed_max = std::max(closed_max, std::stod(line.substr(line.rfind(',') + 1)));
+    at = end == std::string::npos ? csv.size() : end + 1;
+  }
+  MESSAGE("the screen's faces closed at most: " << closed_max);
+  CHECK(closed_max > 0.0);
+}
+
 TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {
   // Beads at rest in the resting liquid, at a fraction 0.4 (below rho_co: eps = a sqrt(T) with
   // a = eps0 rho^2 G) and T0 = 1 m^2/s^2: with the liquid's damping 2 beta / rho_b (beta at zero
