@@ -86,6 +86,25 @@ void project_divergence_free(const Grid& g, FieldStore& work, std::vector<unsign
   const View mask = work["mask"].view(), f = work["f"].view(), psi = work["psi"].view();
   for (const char* b : {"bx", "by", "bz"})
     for (double& v : work[b].storage()) v = 1.0;
+  // An outlet's face that no flux crossed over the window is a wall for the correction: the wall
+  // ring's part of the grid's face, and a one-way outlet's faces that stayed closed (a psi-driven
+  // flux through them would be backflow that the window never had).
+  const char* bnames[3] = {"bx", "by", "bz"};
+  auto shut = [&](int d, int side, int i, int j, int k) {
+    return bc.face[std::size_t(2 * d + side)] == PoissonBcType::dirichlet &&
+           flux(d, i + (d == 0) * side, j + (d == 1) * side, k + (d == 2) * side) == 0.0;
+  };
+  for (int d = 0; d < g.dim; ++d)
+    for (int side = 0; side < 2; ++side) {
+      Box b = cell_box(g.n);
+      b.lo[d] = side ? g.n[d] - 1 : 0;
+      b.hi[d] = b.lo[d] + 1;
+      const View bf = work[bnames[d]].view();
+      for (int k = b.lo[2]; k < b.hi[2]; ++k)
+        for (int j = b.lo[1]; j < b.hi[1]; ++j)
+          for (int i = b.lo[0]; i < b.hi[0]; ++i)
+            if (shut(d, side, i, j, k)) bf(i + (d == 0) * side, j + (d == 1) * side, k + (d == 2) * side) = 0.0;
+    }
   double before = 0.0, total = 0.0;
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
@@ -120,10 +139,12 @@ void project_divergence_free(const Grid& g, FieldStore& work, std::vector<unsign
         double boundary = row[0];
         for (int m = 1; m < 7; ++m) boundary += row[m];
         int n_dirichlet = 0;
+        bool open_lo[3] = {false, false, false}, open_hi[3] = {false, false, false};
         for (int d = 0; d < g.dim; ++d) {
           const int id = d == 0 ? i : d == 1 ? j : k;
-          n_dirichlet += (id == 0 && bc.face[std::size_t(2 * d)] == PoissonBcType::dirichlet) +
-                         (id == g.n[d] - 1 && bc.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet);
+          open_lo[d] = id == 0 && bc.face[std::size_t(2 * d)] == PoissonBcType::dirichlet && !shut(d, 0, i, j, k);
+          open_hi[d] = id == g.n[d] - 1 && bc.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet && !shut(d, 1, i, j, k);
+          n_dirichlet += open_lo[d] + open_hi[d];
         }
         const double each = n_dirichlet ? boundary / n_dirichlet : 0.0;
         for (int d = 0; d < g.dim; ++d) {
@@ -133,12 +154,12 @@ void project_divergence_free(const Grid& g, FieldStore& work, std::vector<unsign
           if (id < g.n[d] - 1) {
             dF = -row[2 + 2 * d] * (psi(i, j, k) - psi(ui, uj, uk));  // to the neighbour above (0 if it takes no part)
             flux(d, ui, uj, uk) += dF;
-          } else if (bc.face[std::size_t(2 * d + 1)] == PoissonBcType::dirichlet) {
+          } else if (open_hi[d]) {
             dF = each * psi(i, j, k);  // out through an outlet at psi = 0
             flux(d, ui, uj, uk) += dF;
           }
           change += std::fabs(dF);
-          if (id == 0 && bc.face[std::size_t(2 * d)] == PoissonBcType::dirichlet) {
+          if (open_lo[d]) {
             flux(d, i, j, k) -= each * psi(i, j, k);
             change += std::fabs(each * psi(i, j, k));
           }

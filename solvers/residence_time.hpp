@@ -43,10 +43,11 @@ struct ResidenceTimeInput {
   // Make the flux divergence-free in the taking cells first (the least change: a Poisson solve,
   // psi = 0 on the outlets). A window's mean of an unsteady flow is not quite (the cells that
   // filled or emptied over it); without it the tracer's mass drifts with that divergence.
-  // An outlet is a whole face of the grid: a taking cell on it where no flux crossed (a wall's
-  // part of that face) would receive a psi-driven flux through it (the mill's wall ring is solid
-  // there); a cell on two outlet faces shares its boundary conductance equally between them
-  // (the least change only where the two are equal; the divergence vanishes either way).
+  // An outlet is a whole face of the grid; its faces that no flux crossed over the window (a
+  // wall's part of that face, a one-way outlet's faces that stayed closed) are walls for the
+  // correction, so that it sends nothing in through them; a cell on two open outlet faces shares
+  // its boundary conductance equally between them (the least change only where the two are
+  // equal; the divergence vanishes either way).
   bool project = true;
 };
 

@@ -194,3 +194,23 @@ TEST_CASE("mill.residence_time_projects_the_outlets_flux") {
   CHECK(p.correction == test::near(0.2 / 5.7).epsilon(1e-9));  // only the outlet face changes, by 0.2
   CHECK(p.mean == test::near(20.0).epsilon(1e-6));
 }
+
+TEST_CASE("mill.residence_time_projection_sends_nothing_in_through_a_closed_outlet_face") {
+  // Two rows of 10 tanks, the lower fed 0.5 m^3/s and its outlet face carrying 0.7, the upper at
+  // rest with its outlet face closed over the whole window (a one-way screen's valve: no flux
+  // crossed it). The projection takes the lower row's excess out through its own outlet face;
+  // the closed face is a wall for it, so no psi-driven flux enters there (with the closed face a
+  // Dirichlet face like the open one, 0.058 m^3/s came back in through it and the mean rose from
+  // 20 to 29.6 s: measured by undoing the wall).
+  Setup a(10, 2);
+  for (int i = 0; i <= 10; ++i) a.s["Fx"].view()(i, 0) = 0.5;
+  a.s["Fx"].view()(10, 0) = 0.7;
+  ResidenceTimeInput in = a.input();
+  in.cfl = 0.1;
+  const ResidenceTime p = residence_time(a.g, in);
+  MESSAGE("backflow " << p.backflow << " m^3/s, correction " << p.correction << ", mean " << p.mean << " s");
+  CHECK(p.projection_converged);
+  CHECK(p.divergence_after < 1e-14);
+  CHECK(p.backflow == 0.0);
+  CHECK(p.recovered == test::near(1.0).epsilon(1e-6));
+}
