@@ -61,19 +61,20 @@ Schema mill_schema() {
          "height z of the suspension standing in the product line behind the screen (with mill.throughput > 0): the "
          "screen opens into its hydrostatic pressure, rho_sus g (level - z) under the air's column, so that a still "
          "suspension standing at that level neither leaves nor enters. At or below the screen's lower edge: a free "
-         "discharge into air, p = 0 over the screen (the hydrostatic pressure inside drives the liquid out below and in "
-         "above). Not within the screen's height").non_negative();
+         "discharge into air, p = 0 over the screen (the hydrostatic pressure inside drives the liquid out below; through "
+         "a plain screen, mill.screen_one_way = false, air comes in above). Not within the screen's height").non_negative();
   s.boolean("mill.screen_one_way", true,
-            "the screen lets nothing in (with mill.throughput > 0): each of its faces is a check valve that closes where the "
-            "suspension or air would flow back into the chamber and opens again once the chamber's pressure would drive the "
-            "flow out (false: a plain pressure outlet, through which the product line's suspension flows back where the "
-            "chamber's pressure is the lower; docs/mill.md, the screen)");
+            "the screen lets next to nothing in (with mill.throughput > 0): each of its faces is a check valve that closes "
+            "where the last step's flow came back into the chamber (a face that turns inward lets that one step in) and "
+            "opens again once the chamber's pressure would drive the flow out (false: a plain pressure outlet, through which "
+            "the outside flows back where the chamber's pressure is the lower; docs/mill.md, the screen)");
   s.boolean("mill.vent", false,
             "the lid opens into the atmosphere (p = 0 there): air enters and leaves above the suspension, whose level "
             "follows what the feed brings and the screen takes (false: the air is a sealed cushion under a closed lid). "
             "With a screen, meant with mill.product_level at the suspension's level: a free discharge drains the "
-            "suspension to the screen. Turning, the swirl pumps suspension out until air stands in the screen's cells and the "
-            "product line's flows back in; at 2000 rpm the run blows up at the screen at about 1.1 s (docs/mill.md, known limits)");
+            "suspension to the screen. Turning, the swirl pumps suspension out through the screen; at 2000 rpm the run "
+            "blows up at the screen at about 0.3 s (about 1.1 s through a plain screen, mill.screen_one_way = false: "
+            "docs/mill.md, known limits)");
   s.boolean("mill.residence_time", false,
             "the suspension's residence-time distribution (with mill.throughput > 0): a tracer pulse at the feed carried "
             "by the mean liquid flux of the run's second half until it has left (rtd.csv; docs/mill.md)");
@@ -377,7 +378,8 @@ class MillModel final : public Model {
             {"loss_transport_fluid", loss_transport_f_}, {"loss_transport_beads", loss_transport_b_},
             {"loss_cells_from_faces", loss_cells_from_faces_}, {"heat_withheld", heat_withheld_},
             {"rotor_impulse", rotor_impulse_}, {"housing_impulse", housing_impulse_}, {"displacement_work", displacement_work_},
-            {"suspension_displaced", suspension_displaced_}, {"screen_one_way", fluid_->options().one_way[x_hi] ? 1.0 : 0.0}};
+            {"suspension_displaced", suspension_displaced_}, {"screen_one_way", fluid_->options().one_way[x_hi] ? 1.0 : 0.0},
+            {"screen_volume_in", screen_in_}};
   }
   std::string restart_refusal(const std::map<std::string, double>& r) const override {
     if (!r.count("work_laplacian_flux"))
@@ -392,9 +394,10 @@ class MillModel final : public Model {
       return "was written before the mill booked the beads' shaft work as their step applied it (2026-12-24): its work "
              "is a trapezoid of the state's tractions, which the run would go on mixing with the new booking; run the scene "
              "again from its start";
-    if (!r.count("screen_one_way") && wall_cols_ > 0)
+    if (!r.count("screen_one_way") && wall_cols_ > 0 && fluid_->options().one_way[x_hi])
       return "was written before the screen's faces became check valves (mill.screen_one_way, 2026-12-25): its screen "
-             "was a plain pressure outlet, and the run would go on with the valves; run the scene again from its start";
+             "was a plain pressure outlet, and the run would go on with the valves; run the scene again from its start, or "
+             "restart it with mill.screen_one_way = false";
     if (r.count("screen_one_way") && (r.at("screen_one_way") != 0.0) != fluid_->options().one_way[x_hi])
       return std::string("was written with mill.screen_one_way = ") + (r.at("screen_one_way") != 0.0 ? "true" : "false") +
              ", which this run's scene does not have: the screen would change mid-run; restart with the key as it was";
@@ -430,6 +433,7 @@ class MillModel final : public Model {
     get("housing_impulse", housing_impulse_);
     get("displacement_work", displacement_work_);
     get("suspension_displaced", suspension_displaced_);
+    get("screen_volume_in", screen_in_);
     if (rtd_) {
       // The sums' last x faces (the screen's) back from their cells.
       const View F = store_["m_liquid_sum_x"].view();
@@ -512,6 +516,7 @@ class MillModel final : public Model {
   }
   void commit() override {
     const double drag = mill_->last_drag_dissipation();
+    screen_in_ += screen_inflow() * dt_;  // (the state's faces: the ones the step's VOF moved by)
     mill_->commit();
     ++steps_;
     t_now_ = t_next_;
@@ -679,6 +684,10 @@ class MillModel final : public Model {
                    booked = suspension_in_ - suspension_out_ + suspension_displaced_;
       r.push_back({"suspension_volume_in", suspension_in_, "m^3"});
       r.push_back({"suspension_volume_out", suspension_out_, "m^3"});
+      // What came in through the screen, suspension and air, by the faces the VOF moved with (a
+      // one-way screen's valves act on the last step's flow: a face that turns inward lets one
+      // step in).
+      r.push_back({"screen_volume_in", screen_in_, "m^3"});
       if (mill_->options().displaced_volume) r.push_back({"suspension_volume_displaced", suspension_displaced_, "m^3"});
       r.push_back({"suspension_volume_unbooked_relative", (change - booked) / series_.front().suspension, "1"});
     }
@@ -721,7 +730,7 @@ class MillModel final : public Model {
     double outflux = 0;  // the fluid's energy leaving through the open faces [W]: (rho |u|^2 / 2 + rho g z + p) U A
     double kinetic_outflux = 0;  // its kinetic part, rho |u|^2 / 2 U A [W]
   };
-  static constexpr int columns = 41;
+  static constexpr int columns = 42;
   struct Row {
     double t, omega, torque_f, torque_b, power, ke_f, ke_b, pe, thermal, energy, visc_f, gran, drag_rate, work, diss_f, diss_g,
         diss_d, bead_mass, suspension, air, rho_max, energy_out, mass_in, mass_out, suspension_out, screen_rho_max, screen_rho_mean;
@@ -739,6 +748,7 @@ class MillModel final : public Model {
     double housing_impulse;  // the housing's [N m s], booked as the rotor's
     double displacement_work;  // the pressure's work on the displaced volume [J] (mill.displaced_volume)
     double screen_closed;      // the screen's faces its valves closed for the last step (mill.screen_one_way)
+    double screen_in;          // the volume that entered through the screen [m^3] (suspension and air)
   };
 
   // How the fluid's velocity meets each face of the box, for the derived stresses and the
@@ -1060,6 +1070,17 @@ class MillModel final : public Model {
     }
     return {F, K};
   }
+  // The volume flux entering through the screen [m^3/s]: the state's faces U_adv on the grid's
+  // outer face, where they point inwards (0 without a screen).
+  double screen_inflow() const {
+    if (wall_cols_ == 0) return 0.0;
+    const Grid& g = grid_;
+    const ConstView U = store_["f_U_adv_x"].cview();
+    const int n = g.n[0];
+    double q = 0.0;
+    for (int j = 0; j < g.n[1]; ++j) q += std::max(0.0, -U(n, j, 0)) * g.face_area(0, n, j, 0);
+    return q;
+  }
   // The beads' density in the screen's cells [kg/m^3]: the largest and the volume mean (0 without a screen).
   std::pair<double, double> screen_density() const {
     if (wall_cols_ == 0) return {0.0, 0.0};
@@ -1221,7 +1242,7 @@ class MillModel final : public Model {
             e.suspension, e.air, e.rho_max, energy_out_, mass_in_, mass_out_, suspension_out_, sc.first, sc.second,
             buoyancy_work_, floor_heat_, work_laplacian_, q.torque_stator, e.angular_momentum, q.power_partly_empty,
             loss_transport_f_, loss_transport_b_, loss_cells_from_faces_, heat_withheld_, rotor_impulse_, housing_impulse_,
-            displacement_work_, double(fluid_->closed_outlet_faces())};
+            displacement_work_, double(fluid_->closed_outlet_faces()), screen_in_};
   }
   static const char* header() {
     return "t,omega,torque_fluid,torque_beads,power,ke_fluid,ke_beads,potential,thermal_beads,energy,dissipation_viscous,"
@@ -1229,7 +1250,7 @@ class MillModel final : public Model {
            "suspension_volume,air_volume,bead_rho_max,energy_out,mass_in,mass_out,suspension_volume_out,screen_rho_max,"
            "screen_rho_mean,buoyancy_work,floor_heat,work_laplacian_flux,torque_stator,angular_momentum,power_partly_empty,"
            "loss_transport_fluid,loss_transport_beads,loss_cells_from_faces,heat_withheld,rotor_impulse,housing_impulse,"
-           "displacement_work,screen_closed_faces\n";
+           "displacement_work,screen_closed_faces,screen_volume_in\n";
   }
   void write_series() const {
     if (dir_.empty()) return;
@@ -1242,7 +1263,7 @@ class MillModel final : public Model {
                                  r.energy_out, r.mass_in, r.mass_out, r.suspension_out, r.screen_rho_max, r.screen_rho_mean,
                                  r.buoyancy_work, r.floor_heat, r.work_laplacian, r.torque_stator, r.angular_momentum, r.power_partly_empty,
                                  r.loss_transport_f, r.loss_transport_b, r.loss_cells_from_faces, r.heat_withheld,
-                                 r.rotor_impulse, r.housing_impulse, r.displacement_work, r.screen_closed};
+                                 r.rotor_impulse, r.housing_impulse, r.displacement_work, r.screen_closed, r.screen_in};
       for (int q = 0; q < columns; ++q) o << (q ? "," : "") << v[q];
       o << "\n";
     }
@@ -1259,7 +1280,7 @@ class MillModel final : public Model {
       if (csv_numbers(line, v, columns) != columns || v[0] > t_now_ * (1 + 1e-12) + 1e-300) continue;
       series_.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16],
                          v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30], v[31], v[32],
-                         v[33], v[34], v[35], v[36], v[37], v[38], v[39], v[40]});
+                         v[33], v[34], v[35], v[36], v[37], v[38], v[39], v[40], v[41]});
     }
     if (series_.empty()) series_.push_back(row(t_now_));
   }
@@ -1286,6 +1307,7 @@ class MillModel final : public Model {
   double suspension_displaced_ = 0;  // the liquid volume the displaced volume's divergence added [m^3]
   double buoyancy_end_ = 0;   // the buoyancy's power at the candidate's end [W] (step())
   double energy_out_ = 0, mass_in_ = 0, mass_out_ = 0, suspension_in_ = 0, suspension_out_ = 0;  // [J], [kg], [m^3]
+  double screen_in_ = 0;  // [m^3]
   bool rtd_ = false, vent_ = false;
   double window_ = 0, window_time_ = 0;  // the residence-time window's start and length so far [s]
   long long steps_ = 0, unconverged_ = 0;

@@ -199,8 +199,10 @@ void NsStepper::set_ambient_pressure() {
 }
 
 // The one-way outlets' valves for the step of dt from t^n (NsOptions::one_way), from the time
-// level alone: U^n on each face beside a fluid cell, the cell's velocity and pressure. Returns
-// whether any face changed (the projection's coefficient must then be set again).
+// level alone: U^n on each face beside a fluid cell, the cell's velocity, pressure and (two
+// fluids) alpha, so that a restart decides as the uninterrupted run did (the face coefficients
+// of the last step are not in a checkpoint). Returns whether any face changed (the projection's
+// coefficient must then be set again).
 bool NsStepper::update_outlet_valves(double dt) {
   const Grid& g = s_.grid();
   const ConstView m = fluid();
@@ -211,19 +213,25 @@ bool NsStepper::update_outlet_valves(double dt) {
   double best = -1e300;
   int best_face = -1;
   std::size_t best_at = 0;
+  const ConstView alpha = variable_ ? s_[cell_field("alpha")].cview() : ConstView{};
   for (int f = 0; f < 2 * g.dim; ++f) {
     if (bc_.face[std::size_t(f)].type != BcType::outflow) continue;
-    if (!opt_.one_way[std::size_t(f)]) { other_outlet = true; continue; }
     const int d = face_dir(f);
     const bool high = face_is_high(f);
-    const double sign = high ? 1.0 : -1.0;
-    const ConstView U = s_[face_field("U_adv_", d)].cview(), u = s_[vel_[std::size_t(d)]].cview();
-    const ConstView be = s_[face_field("beta_", d)].cview();
-    std::vector<unsigned char>& shut = closed_[std::size_t(f)];
-    if (shut.empty()) shut.assign(g.cells() / std::size_t(g.n[d]), 0);
     Box layer = cell_box(g.n);
     layer.lo[d] = high ? g.n[d] - 1 : 0;
     layer.hi[d] = layer.lo[d] + 1;
+    if (!opt_.one_way[std::size_t(f)]) {
+      // A plain outlet keeps the pressure's level if a fluid cell lies beside it.
+      for (int k = layer.lo[2]; k < layer.hi[2] && !other_outlet; ++k)
+        for (int j = layer.lo[1]; j < layer.hi[1] && !other_outlet; ++j)
+          for (int i = layer.lo[0]; i < layer.hi[0] && !other_outlet; ++i) other_outlet = !m.p || m(i, j, k) > 0.5;
+      continue;
+    }
+    const double sign = high ? 1.0 : -1.0;
+    const ConstView U = s_[face_field("U_adv_", d)].cview(), u = s_[vel_[std::size_t(d)]].cview();
+    std::vector<unsigned char>& shut = closed_[std::size_t(f)];
+    if (shut.empty()) shut.assign(g.cells() / std::size_t(g.n[d]), 0);
     for (int k = layer.lo[2]; k < layer.hi[2]; ++k)
       for (int j = layer.lo[1]; j < layer.hi[1]; ++j)
         for (int i = layer.lo[0]; i < layer.hi[0]; ++i) {
@@ -233,8 +241,11 @@ bool NsStepper::update_outlet_valves(double dt) {
           if (high) fi[d] += 1;
           const double out = sign * U(fi[0], fi[1], fi[2]);
           // What the face would let out over the step if it were open: the cell's velocity
-          // towards it and the pressure difference across its half cell.
-          const double trial = sign * u(i, j, k) + dt * be(fi[0], fi[1], fi[2]) * 2.0 * (p(i, j, k) - outlet_pressure(f, i, j, k)) / g.h[d];
+          // towards it and the pressure difference across its half cell, over the cell's density
+          // (a sign test: the other forces, gravity, the hoop terms, a coupled phase's drag, are
+          // left out).
+          const double rho = variable_ ? mixture::property(alpha(i, j, k), opt_.rho, opt_.rho_air) : opt_.rho;
+          const double trial = sign * u(i, j, k) + dt * 2.0 * (p(i, j, k) - outlet_pressure(f, i, j, k)) / (rho * g.h[d]);
           const bool close = out < 0.0 || (out == 0.0 && !(trial > 0.0));
           changed = changed || (shut[at] != 0) != close;
           shut[at] = close ? 1 : 0;

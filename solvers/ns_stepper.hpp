@@ -124,11 +124,12 @@ struct NsOptions {
   // Per face (Face order), an outflow face that lets nothing in (a check valve on each of its
   // faces, OpenFOAM's inletOutlet in spirit): each step, before its projections, a face whose
   // flow U^n entered is closed (a wall: no normal velocity, no conductance in the projection),
-  // and a closed face opens again once the flow would leave through it, u_c + dt beta 2 (p_c -
-  // p_b) / h > 0 with the adjacent cell's outward velocity u_c and pressure p_c, the face's
-  // ambient pressure p_b and 1/rho beta. Decided from the time level alone (a closed face is one
-  // whose U^n is exactly 0), so a restart repeats it. Should every face of every outlet be closed,
-  // the one with the largest such outflow stays open, so that the pressure keeps a level.
+  // and a closed face opens again once the flow would leave through it, u_c + dt 2 (p_c - p_b) /
+  // (rho_c h) > 0 with the adjacent cell's outward velocity u_c, pressure p_c and density rho_c
+  // (of its alpha^n) and the face's ambient pressure p_b: a sign test that leaves the other forces
+  // out. Decided from the time level alone (a closed face is one whose U^n is exactly 0), so a
+  // restart repeats it. Should every face of every outlet be closed (and no plain outlet beside a
+  // fluid cell keep the pressure's level), the one with the largest such outflow stays open.
   // Heun stages only (not ns.bcg).
   std::array<bool, 6> one_way{};
 };

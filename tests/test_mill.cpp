@@ -996,8 +996,8 @@ TEST_CASE("mill.restart_refuses_a_checkpoint_of_earlier_books") {
 TEST_CASE("mill.restart_refuses_a_checkpoint_of_the_other_screen") {
   // The screen's valves (mill.screen_one_way, 2026-12-25) change what a fed mill does: a
   // checkpoint written before them (no model.screen_one_way), or with the key's other value,
-  // would go on with another screen than the one it began with. Both are refused (exit 2), and
-  // the checkpoint as written goes on.
+  // would go on with another screen than the one it began with. Both are refused (exit 2); the
+  // checkpoint as written goes on, and so does the one from before the key with the plain screen.
   const std::string file = std::string(SLURRY_SOURCE_DIR) + "/scenes/mill.toml";
   const auto dir = slurry::test::scratch_dir("mill_screen_checkpoint");
   const std::vector<std::string> sets = {"grid.n=[10,40]", "output.interval=0", "time.t_end=0.004"};
@@ -1037,6 +1037,9 @@ TEST_CASE("mill.restart_refuses_a_checkpoint_of_the_other_screen") {
     CHECK(refused.message.find(why[c]) != std::string::npos);
     CHECK(test::read_text(dir / "mill.csv") == csv_before);
   }
+  // The checkpoint from before the key goes on with the plain screen it had.
+  const slurry::test::Ran old_plain = slurry::test::run_file(file, plain, (dir / "plain").string(), old_file);
+  CHECK(old_plain.outcome.code == exit_ok);
   const slurry::test::Ran resumed = slurry::test::run_file(file, longer, dir.string(), (dir / "checkpoint.h5").string());
   CHECK(resumed.outcome.code == exit_ok);
   // The valves worked in this run: the screen's faces closed at some step (mill.csv's column).
@@ -1225,7 +1228,8 @@ TEST_CASE("mill.vented_mill_holds_its_product_lines_level") {
   CHECK(refused.find("mill.product_level") != std::string::npos);
   SLURRY_SKIP_IF(SLURRY_SANITIZED, "the free discharge's run; the vent's path ran above");
   // A free discharge (the product line's level below the screen: p = 0 over it) drains the
-  // suspension through the screen, 2.3 % of it in 0.05 s (measured 26 cm^3, 64 times the feed).
+  // suspension through the screen, 2.7 % of it in 0.05 s (measured 30.5 cm^3, 75 times the feed,
+  // through the one-way screen; 26 cm^3 through the plain one).
   const slurry::test::Ran d = run_mill({"mill.rpm=0", "mill.vent=true", "mill.product_level=0", "time.t_end=0.05",
                                         "output.interval=0"}, "vent_free");
   REQUIRE(d.outcome.code == 0);

@@ -164,24 +164,34 @@ struct Valve {
   bool top_open;       // whether the side's top face is open at the end
 };
 
-Valve valve_box(bool one_way, double feed) {
+Valve valve_box(bool one_way, double feed, int side = x_hi, bool two_fluid = false) {
   const Grid& g = still_grid;
   FieldStore s(g);
   BoundarySet bc;
-  bc.face[x_lo].type = bc.face[y_hi].type = BcType::no_slip;
+  const int wall = side == x_hi ? x_lo : x_hi;
+  bc.face[wall].type = bc.face[y_hi].type = BcType::no_slip;
   bc.face[y_lo].type = feed > 0.0 ? BcType::inflow : BcType::no_slip;
   bc.face[y_lo].velocity = {0.0, feed, 0.0};
-  bc.face[x_hi].type = BcType::outflow;
+  bc.face[side].type = BcType::outflow;
   NsOptions o;
   o.rho = 1000.0;
   o.mu = 1e-3;
   o.gravity = {0, -9.81, 0};
   o.viscous = ViscousScheme::crank_nicolson;
   o.pressure.tol = 1e-12;
-  o.ambient[x_hi].rho = 2000.0;
-  o.ambient[x_hi].origin = {0.0, 0.04, 0.0};
-  o.one_way[x_hi] = one_way;
+  o.ambient[side].rho = 2000.0;
+  o.ambient[side].origin = {0.0, 0.04, 0.0};
+  o.one_way[side] = one_way;
+  if (two_fluid) {  // full of liquid, but moved by the two fluids' consistent transport
+    o.two_fluid = true;
+    o.rho_air = 1.0;
+    o.momentum = MomentumTransport::consistent;
+    o.ambient[side].alpha = 1.0;
+    bc.face[y_lo].value = 1.0;  // the feed brings liquid
+  }
   NsStepper ns(s, bc, o);
+  if (two_fluid)
+    for (double& a : s["alpha"].storage()) a = 1.0;
   ns.project_initial();
   const double dt = 1e-3;
   const int steps = 50, settle = 10;
@@ -191,8 +201,10 @@ Valve valve_box(bool one_way, double feed) {
     ns.commit();
     if (step < settle) continue;
     const ConstView U = s["U_adv_x"].cview();  // (commit swaps the buffers)
+    const int at = side == x_hi ? g.n[0] : 0;
+    const double outward = side == x_hi ? 1.0 : -1.0;
     for (int j = 0; j < g.n[1]; ++j) {
-      const double q = U(g.n[0], j, 0) * g.h[1] * dt;
+      const double q = outward * U(at, j, 0) * g.h[1] * dt;
       (q > 0.0 ? r.outflow : r.inflow) += std::fabs(q);
     }
     r.fed += feed * (g.hi[0] - g.lo[0]) * dt;
@@ -200,7 +212,7 @@ Valve valve_box(bool one_way, double feed) {
   r.speed = largest_speed(s);
   r.closed = ns.closed_outlet_faces();
   r.faces = ns.one_way_outlet_faces();
-  r.top_open = !ns.outlet_face_closed(x_hi, g.n[0] - 1, g.n[1] - 1, 0);
+  r.top_open = !ns.outlet_face_closed(side, side == x_hi ? g.n[0] - 1 : 0, g.n[1] - 1, 0);
   return r;
 }
 
@@ -238,11 +250,32 @@ TEST_CASE("ns.one_way_outlet_lets_nothing_in") {
   CHECK(fed.outflow == doctest::Approx(fed.fed).epsilon(1e-8));
   CHECK(fed.closed > fed.faces / 2);
   CHECK(fed.top_open);
+  // The same box mirrored, the outlet on the low face (its outward normal -x): the same figures.
+  const Valve low = valve_box(true, feed, x_lo), plain_low = valve_box(false, feed, x_lo);
+  MESSAGE("mirrored: plain outlet " << plain_low.inflow << " m^2 in; one-way " << low.inflow << " in, " << low.outflow
+                                    << " out, " << low.closed << " of " << low.faces << " faces closed");
+  CHECK(plain_low.inflow > 1e-4);
+  CHECK(low.inflow < 1e-9 * plain_low.inflow);
+  CHECK(low.outflow == doctest::Approx(low.fed).epsilon(1e-8));
+  CHECK(low.closed == fed.closed);
+  CHECK(low.top_open);
+  // Full of liquid but carried by the two fluids' consistent transport, whose lagged pressure
+  // acceleration must see a closed face as a wall too (taking the outside's pressure through it,
+  // the liquid ran at 1.7 m/s: tried).
+  const Valve two = valve_box(true, feed, x_hi, true);
+  MESSAGE("consistent transport: one-way " << two.inflow << " in, " << two.outflow << " out, " << two.closed << " of "
+                                           << two.faces << " faces closed, " << two.speed << " m/s");
+  CHECK(two.inflow < 1e-9 * plain_fed.inflow);
+  CHECK(two.outflow == doctest::Approx(two.fed).epsilon(1e-8));
+  CHECK(two.closed == fed.closed);
+  CHECK(two.speed < 0.1 * plain_fed.speed);
 }
 
 TEST_CASE("ns.one_way_outlet_with_the_flow_leaving_is_the_plain_outlet") {
   // The Poiseuille channel's far end as a check valve: the flow leaves there everywhere, so no
-  // face closes and the run is the plain outlet's to the last bit.
+  // face closes and the run is the plain outlet's to the last bit. The channel starts at rest,
+  // U = 0 on every face of its far end: the valves must open them by the pressure's test (with
+  // the test left out, a face at rest closed for good, every face of the end closes: tried).
   const Channel plain = channel(8, false), valve = channel(8, true);
   MESSAGE("flow rate off by " << plain.rate_error << " (plain), " << valve.rate_error << " (one-way); faces closed "
                               << valve.closed);
