@@ -73,7 +73,7 @@ Schema mill_schema() {
             "follows what the feed brings and the screen takes (false: the air is a sealed cushion under a closed lid). "
             "With a screen, meant with mill.product_level at the suspension's level: a free discharge drains the "
             "suspension to the screen. Turning, the swirl pumps suspension out through the screen; at 2000 rpm the run "
-            "blows up at the screen at about 0.3 s (about 1.1 s through a plain screen, mill.screen_one_way = false: "
+            "blows up at the screen at about 0.3-0.4 s (about 1.1 s through a plain screen, mill.screen_one_way = false: "
             "docs/mill.md, known limits)");
   s.boolean("mill.residence_time", false,
             "the suspension's residence-time distribution (with mill.throughput > 0): a tracer pulse at the feed carried "
