@@ -56,21 +56,23 @@ void FaceProjection::set_coefficient(ConstView beta_x, ConstView beta_y, ConstVi
                         g.dim == 3 ? work_["bz"].cview() : ConstView{}, mask);
 }
 
+// Per-face data on boundary face `face` must sit on an outflow (Dirichlet) face, one entry per face
+// of it; `what` and `size_error` name it in the errors.
+void FaceProjection::check_outflow_layer(int face, std::size_t size, const char* what, const char* size_error) const {
+  if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
+    throw std::invalid_argument(std::string(what) + " on " + face_name(face) + ", which is not an outflow face");
+  if (size != grid_.cells() / std::size_t(grid_.n[face_dir(face)])) throw std::invalid_argument(size_error);
+}
+
 void FaceProjection::set_boundary_potential(int face, std::vector<double> values) {
   if (values.empty()) { boundary_phi_[std::size_t(face)].clear(); return; }
-  if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
-    throw std::invalid_argument(std::string("a boundary potential on ") + face_name(face) + ", which is not an outflow face");
-  if (values.size() != grid_.cells() / std::size_t(grid_.n[face_dir(face)]))
-    throw std::invalid_argument("set_boundary_potential: one value per face");
+  check_outflow_layer(face, values.size(), "a boundary potential", "set_boundary_potential: one value per face");
   boundary_phi_[std::size_t(face)] = std::move(values);
 }
 
 void FaceProjection::set_closed_faces(int face, std::vector<unsigned char> closed) {
   if (closed.empty()) { closed_[std::size_t(face)].clear(); return; }
-  if (pbc_.face[std::size_t(face)] != PoissonBcType::dirichlet)
-    throw std::invalid_argument(std::string("closed faces on ") + face_name(face) + ", which is not an outflow face");
-  if (closed.size() != grid_.cells() / std::size_t(grid_.n[face_dir(face)]))
-    throw std::invalid_argument("set_closed_faces: one flag per face");
+  check_outflow_layer(face, closed.size(), "closed faces", "set_closed_faces: one flag per face");
   closed_[std::size_t(face)] = std::move(closed);
 }
 

@@ -68,6 +68,7 @@ class FaceProjection {
   Counts counts_;
   std::array<std::vector<double>, 6> boundary_phi_;
   std::array<std::vector<unsigned char>, 6> closed_;
+  void check_outflow_layer(int face, std::size_t size, const char* what, const char* size_error) const;
 };
 
 }  // namespace slurry

@@ -261,7 +261,8 @@ bool NsStepper::update_outlet_valves(double dt) {
     --closed_count_;
     changed = true;
   }
-  for (int f = 0; f < 2 * g.dim; ++f)
+  // (The projection keeps its own copy: handed over only when a face changed, not every step.)
+  for (int f = 0; f < 2 * g.dim && changed; ++f)
     if (opt_.one_way[std::size_t(f)]) proj_.set_closed_faces(f, closed_[std::size_t(f)]);
   return changed;
 }
@@ -498,8 +499,8 @@ void NsStepper::face_velocities(const std::vector<std::string>& cell, const char
     const bool periodic = bc_.periodic(d);
     const bool open_lo = bc_.face[std::size_t(2 * d)].type == BcType::outflow;
     const bool open_hi = bc_.face[std::size_t(2 * d + 1)].type == BcType::outflow;
-    const unsigned char* shut_lo = closed_[std::size_t(2 * d)].empty() ? nullptr : closed_[std::size_t(2 * d)].data();
-    const unsigned char* shut_hi = closed_[std::size_t(2 * d + 1)].empty() ? nullptr : closed_[std::size_t(2 * d + 1)].data();
+    const unsigned char* shut_lo = closed_flags(2 * d);
+    const unsigned char* shut_hi = closed_flags(2 * d + 1);
     const double sc = boundary_scale;
     parallel_for("ns_face_values", face_box(g.n, d), [=](int i, int j, int k) {
       int lo[3] = {i, j, k}, hi[3] = {i, j, k};
@@ -972,8 +973,8 @@ void NsStepper::pressure_acceleration_from_pressure() {
     const std::vector<double>& ahi_v = ambient_faces_[std::size_t(2 * d + 1)];
     const double* alo = alo_v.empty() ? nullptr : alo_v.data();
     const double* ahi = ahi_v.empty() ? nullptr : ahi_v.data();
-    const unsigned char* shut_lo = closed_[std::size_t(2 * d)].empty() ? nullptr : closed_[std::size_t(2 * d)].data();
-    const unsigned char* shut_hi = closed_[std::size_t(2 * d + 1)].empty() ? nullptr : closed_[std::size_t(2 * d + 1)].data();
+    const unsigned char* shut_lo = closed_flags(2 * d);
+    const unsigned char* shut_hi = closed_flags(2 * d + 1);
     parallel_for("ns_gp_from_p", cell_box(g.n), [=](int i, int j, int k) {
       if (masks && m(i, j, k) < 0.5) { out(i, j, k) = 0.0; return; }
       const int c[3] = {i, j, k};

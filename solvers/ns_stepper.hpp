@@ -324,6 +324,10 @@ class NsStepper {
   FaceProjection proj_;
   std::array<std::vector<double>, 6> ambient_faces_;  // each outflow face's ambient pressure (Grid::across); empty: 0
   std::array<std::vector<unsigned char>, 6> closed_;  // a one-way outlet's closed faces (Grid::across); empty: none
+  // Face `face`'s closed flags for a kernel to capture, or nullptr when none of its faces is a valve.
+  const unsigned char* closed_flags(int face) const {
+    return closed_[std::size_t(face)].empty() ? nullptr : closed_[std::size_t(face)].data();
+  }
   int closed_count_ = 0, one_way_count_ = 0;
   std::unique_ptr<VofAdvection> vof_;
   std::unique_ptr<Implicit> implicit_;

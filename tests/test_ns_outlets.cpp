@@ -97,17 +97,23 @@ double largest_speed(const FieldStore& s) {
   return umax;
 }
 
-// The box full of liquid under gravity, open at the lid (y_hi) and at the side (x_hi). The
-// lid opens into air at p = 0 (the liquid's level is the lid), the side into `side` (the liquid
-// standing at the lid's level, or p = 0). The largest speed after 0.05 s [m/s].
-double still_box(const AmbientPressure& side) {
-  FieldStore s(still_grid);
+// Water under gravity in the still tests' box, Crank-Nicolson viscosity, tight pressure solves.
+NsOptions still_liquid() {
   NsOptions o;
   o.rho = 1000.0;
   o.mu = 1e-3;
   o.gravity = {0, -9.81, 0};
   o.viscous = ViscousScheme::crank_nicolson;
   o.pressure.tol = 1e-12;
+  return o;
+}
+
+// The box full of liquid under gravity, open at the lid (y_hi) and at the side (x_hi). The
+// lid opens into air at p = 0 (the liquid's level is the lid), the side into `side` (the liquid
+// standing at the lid's level, or p = 0). The largest speed after 0.05 s [m/s].
+double still_box(const AmbientPressure& side) {
+  FieldStore s(still_grid);
+  NsOptions o = still_liquid();
   o.ambient[x_hi] = side;
   NsStepper ns(s, still_boundaries(), o);
   ns.project_initial();
@@ -173,12 +179,7 @@ Valve valve_box(bool one_way, double feed, int side = x_hi, bool two_fluid = fal
   bc.face[y_lo].type = feed > 0.0 ? BcType::inflow : BcType::no_slip;
   bc.face[y_lo].velocity = {0.0, feed, 0.0};
   bc.face[side].type = BcType::outflow;
-  NsOptions o;
-  o.rho = 1000.0;
-  o.mu = 1e-3;
-  o.gravity = {0, -9.81, 0};
-  o.viscous = ViscousScheme::crank_nicolson;
-  o.pressure.tol = 1e-12;
+  NsOptions o = still_liquid();
   o.ambient[side].rho = 2000.0;
   o.ambient[side].origin = {0.0, 0.04, 0.0};
   o.one_way[side] = one_way;
