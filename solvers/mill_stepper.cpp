@@ -29,8 +29,9 @@ MillStepper::MillStepper(FieldStore& store, const BoundarySet& fluid_bc, NsStepp
   nc_ = fluid_.components();
   const char* xyz = "xyz";
   for (const auto& [n, unit] : std::vector<std::pair<const char*, const char*>>{
-           {"beta", "kg/(m^3 s)"}, {"drag_power", "W/m^3"}, {"gamma_f", "1"}, {"gamma_s", "1"}, {"lock", "1"}, {"T_damping", "1/s"}})
+           {"beta", "kg/(m^3 s)"}, {"drag_power", "W/m^3"}, {"gamma_f", "1"}, {"gamma_s", "1"}, {"lock", "1"}})
     s_.add(field(n), unit);
+  if (opt_.fluctuation_damping) s_.add(field("T_damping"), "1/s");  // (a field that is off is not allocated)
   for (int c = 0; c < nc_; ++c) {
     vpred_.push_back(field("vpred_") + std::to_string(c));
     upre_.push_back(field("upre_") + std::to_string(c));
@@ -95,12 +96,13 @@ void MillStepper::drag_coefficients(double dt) {
   const double rho_bead = opt_.bead_density, d = opt_.bead_diameter;
   const bool implicit = opt_.implicit;
   const View beta = s_[field("beta")].view(), gf = s_[field("gamma_f")].view(), gs = s_[field("gamma_s")].view();
-  const View power = s_[field("drag_power")].view(), lock = s_[field("lock")].view(), damping = s_[field("T_damping")].view();
   const bool damp = opt_.fluctuation_damping;
+  const View power = s_[field("drag_power")].view(), lock = s_[field("lock")].view(),
+             damping = damp ? s_[field("T_damping")].view() : View{};
   parallel_for("mill_drag_coefficients", cell_box(g.n), [=](int i, int j, int k) {
     if (masks && open(i, j, k) < 0.5) {
       lock(i, j, k) = 0.0;
-      damping(i, j, k) = 0.0;
+      if (damp) damping(i, j, k) = 0.0;
       beta(i, j, k) = 0.0;
       power(i, j, k) = 0.0;
       gf(i, j, k) = 1.0;
@@ -117,7 +119,7 @@ void MillStepper::drag_coefficients(double dt) {
     const double ms = rb(i, j, k);
     lock(i, j, k) = ms > 0.0 ? -std::expm1(-b * dt * (1.0 / ms + 1.0 / rho_f)) : 0.0;
     // beta is proportional to rho_b, so 2 beta / rho_b stays finite as the beads thin out.
-    damping(i, j, k) = damp && ms > 0.0 ? 2.0 * b / ms : 0.0;
+    if (damp) damping(i, j, k) = ms > 0.0 ? 2.0 * b / ms : 0.0;
     const drag::Response q = implicit ? drag::fluid_force_response(rb(i, j, k), rho_f, b, dt) : drag::Response{1.0, 0.0};
     gf(i, j, k) = q.fluid;
     gs(i, j, k) = q.solid;

@@ -23,7 +23,8 @@
 // where it fails.
 //
 // Fields (prefix "m_" by default): beta [kg/(m^3 s)], the drag's dissipation rate
-// drag_power = beta |u - v|^2 [W/m^3] of the state, and work fields. No state of its own: a
+// drag_power = beta |u - v|^2 [W/m^3] of the state, T_damping [1/s] (only with
+// fluctuation_damping: 2 beta / rho_b), and work fields. No state of its own: a
 // checkpoint of both phases restarts it.
 
 #include <string>

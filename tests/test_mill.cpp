@@ -1072,6 +1072,7 @@ TEST_CASE("mill.fluctuation_damping_cools_the_beads_as_the_exact_ode") {
   const double exact = s * s;
   auto run = [&](bool damping, int steps) {
     Box box({4, 4, 1}, {0.01, 0.01, 0}, periodic(), periodic(), 0.0, true, damping);
+    CHECK(box.store.has("m_T_damping") == damping);  // the damping's rate field only where it is on
     box.fill(rho_b, 0.0, 0.0);
     const View T = box.store["b_T"].view();
     for (int j = 0; j < 4; ++j)
