@@ -42,7 +42,7 @@ Schema mill_schema() {
   s.real("mill.restitution", 0.9, "1", "normal restitution coefficient of the beads (kinetic-theory eta0, zeta0, lambda0, eps0)").range(0.0, 1.0);
   s.real("mill.T0", 1e-6, "m^2/s^2", "granular temperature of the settled beads at t = 0").positive();
   s.real("mill.T_floor", 1e-6, "m^2/s^2", "least granular temperature (caps the dense viscosities)").positive();
-  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1055 W at 0.05, 1364 W at 0.02 in the closed chamber, and 0.015 and below blew up (docs/mill.md, known limits)").range(1e-6, 0.2);
+  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1055 W at 0.05, 1109 W at 0.03 in the closed chamber at 25 x 100; at 0.02 and below the run fails in its ramp (docs/mill.md, known limits)").range(1e-6, 0.2);
   // The fluids.
   s.real("mill.suspension_density", 1700.0, "kg/m^3", "density of the TiO2 suspension").positive();
   s.real("mill.suspension_viscosity", 0.02, "Pa s", "dynamic viscosity of the suspension").positive();
@@ -466,6 +466,7 @@ class MillModel final : public Model {
     return {dt, buf};
   }
   void step(double t, double dt) override {
+    if (!(kinetic_scale_ > 0)) kinetic_scale_ = kinetic_scale();  // (the first step's state: the start's, or a restart's)
     set_spin(t);
     const SolveStats st = mill_->step(dt);
     if (!st.converged || !beads_->last_stats().converged) ++unconverged_;
@@ -498,7 +499,31 @@ class MillModel final : public Model {
   }
   std::string candidate_problem() const override {
     std::string problem = mill_->candidate_problem();
-    if (!problem.empty() || !mill_->options().buoyancy) return problem;
+    if (!problem.empty()) return problem;
+    // The candidate's books, as commit() would book them (the fluid's share of the step's work,
+    // viscous dissipation and outflux from the state's rates): a step that makes energy from
+    // nothing is caught before it is committed.
+    {
+      const GranularStepStats& bs = beads_->last_stats();
+      const TemperatureLedger& heat = bs.temperature;
+      const double W = work_ + last_.power_f * dt_ + bs.turning_work;
+      const double D = diss_f_ + diss_g_ + diss_d_ + last_.visc_f * dt_ + heat.dissipated + heat.sunk + mill_->last_drag_dissipation();
+      const double F = energy_out_ + last_.outflux * dt_;
+      const double S = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_end_) * dt_ + displacement_work_ + mill_->last_displacement_work() +
+                       floor_heat_ + heat.floor_added;
+      const double made = energy_parts(true).total() - energy0_ + D + F - W - S;
+      if (books_make_energy(made, W, kinetic_scale_)) {
+        char buf[640];
+        std::snprintf(buf, sizeof buf,
+                      "the energy books made %.4g J from nothing (the phases' energy gained, dissipated and carried out, less what "
+                      "the shaft and the sources put in), more than a hundredth of the shaft's work %.4g J plus the mill's kinetic "
+                      "energy scale %.4g J: a numerical instability, the beads' kinetic energy now %.4g J and their thermal "
+                      "energy %.4g J (docs/mill.md, known limits)",
+                      made, W, kinetic_scale_, energy_parts(true).ke_b, energy_parts(true).thermal);
+        return buf;
+      }
+    }
+    if (!mill_->options().buoyancy) return problem;
     // The buoyancy's work with the candidate step's share, as commit() books it: a runaway is
     // caught before the step that crosses the threshold is committed, so the last good state is
     // short of it.
@@ -1180,13 +1205,16 @@ class MillModel final : public Model {
     double angular_momentum;  // sum of r (rho_f w_f + rho_b w_b) V of both phases [N m s]
     double total() const { return ke_f + ke_b + pe + thermal; }
   };
-  Energy energy_parts() const {
+  // Of the committed state, or of the candidate (the __next fields; the fluid's density from its
+  // candidate alpha).
+  Energy energy_parts(bool candidate = false) const {
     const Grid g = grid_;
-    const ConstView open = store_["f_fluid"].view(), rf = store_["f_rho"].view(), a = store_["f_alpha"].view();
-    const ConstView rb = store_["b_rho"].view(), T = store_["b_T"].view();
-    const ConstView fu = store_["f_u"].view(), fv = store_["f_v"].view(), fw = store_["f_w"].view();
-    const ConstView bu = store_["b_u"].view(), bv = store_["b_v"].view(), bw = store_["b_w"].view();
-    const double gz = g_;
+    const std::string n = candidate ? "__next" : "";
+    const ConstView open = store_["f_fluid"].view(), rf = store_["f_rho"].view(), a = store_["f_alpha" + n].view();
+    const ConstView rb = store_["b_rho" + n].view(), T = store_["b_T" + n].view();
+    const ConstView fu = store_["f_u" + n].view(), fv = store_["f_v" + n].view(), fw = store_["f_w" + n].view();
+    const ConstView bu = store_["b_u" + n].view(), bv = store_["b_v" + n].view(), bw = store_["b_w" + n].view();
+    const double gz = g_, rs = fluid_->options().rho, ra = fluid_->options().rho_air;
     struct Acc {
       double v[9];
     };
@@ -1200,20 +1228,29 @@ class MillModel final : public Model {
           Acc o{{0, 0, 0, 0, 0, 0, 0, 0, 0}};
           if (open(i, j, k) < 0.5) return o;
           const double V = g.cell_volume(i, j, k), z = g.centre(1, j), r = rb(i, j, k);
-          o.v[0] = 0.5 * rf(i, j, k) * V * (fu(i, j, k) * fu(i, j, k) + fv(i, j, k) * fv(i, j, k) + fw(i, j, k) * fw(i, j, k));
+          const double rho_f = candidate ? mixture::property(a(i, j, k), rs, ra) : rf(i, j, k);
+          o.v[0] = 0.5 * rho_f * V * (fu(i, j, k) * fu(i, j, k) + fv(i, j, k) * fv(i, j, k) + fw(i, j, k) * fw(i, j, k));
           o.v[1] = 0.5 * r * V * (bu(i, j, k) * bu(i, j, k) + bv(i, j, k) * bv(i, j, k) + bw(i, j, k) * bw(i, j, k));
-          o.v[2] = (rf(i, j, k) + r) * gz * z * V;
+          o.v[2] = (rho_f + r) * gz * z * V;
           o.v[3] = 1.5 * r * T(i, j, k) * V;
           o.v[4] = r * V;
           o.v[5] = a(i, j, k) * V;
           o.v[6] = (1.0 - a(i, j, k)) * V;
           o.v[7] = r;
-          o.v[8] = g.centre(0, i) * (rf(i, j, k) * fw(i, j, k) + r * bw(i, j, k)) * V;
+          o.v[8] = g.centre(0, i) * (rho_f * fw(i, j, k) + r * bw(i, j, k)) * V;
           return o;
         });
     return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7], s.v[8]};
   }
   double energy() const { return energy_parts().total(); }
+  // The mill's kinetic energy scale [J] (books_make_energy): the chamber's contents (beads,
+  // suspension, air) at the disks' rim speed, 1/2 M (Omega r_disk)^2, or, for a rotor at rest or
+  // slow, at the speed of a fall through the chamber, 1/2 M g H.
+  double kinetic_scale() const {
+    const Energy e = energy_parts();
+    const double M = e.bead_mass + fluid_->options().rho * e.suspension + fluid_->options().rho_air * e.air;
+    return 0.5 * M * std::max(omega_ * r_disk_ * omega_ * r_disk_, g_ * H_);
+  }
   // The largest speed (all three components) of the fluid and of the beads (cells holding more
   // than the empty fraction of beads), in the open cells.
   std::pair<double, double> max_speeds() const {
@@ -1297,6 +1334,7 @@ class MillModel final : public Model {
   std::string dir_;
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, product_level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
+  double kinetic_scale_ = 0;  // [J] (kinetic_scale())
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]

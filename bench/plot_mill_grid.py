@@ -15,7 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def main():
     out = sys.argv[1]
-    rows = [r for r in csv.DictReader(open(os.path.join(out, "mill_grid.csv"))) if r["exit"] == "0" and r["power_W"]]
+    every = list(csv.DictReader(open(os.path.join(out, "mill_grid.csv"))))
+    rows = [r for r in every if r["exit"] == "0" and r["power_W"]]
+    failed = [r for r in every if not (r["exit"] == "0" and r["power_W"])]
     rows.sort(key=lambda r: -float(r["h_mm"]))
     h = [float(r["h_mm"]) for r in rows]
     P = [float(r["power_W"]) for r in rows]
@@ -39,6 +41,9 @@ def main():
             gci = 1.25 * abs(d2 / P3) / (r ** p - 1)
             print(f"observed order {p:.3f}, Richardson estimate {P_inf:.1f} W, GCI of the finest grid {100 * gci:.2f} %")
             ax[0].axhline(P_inf, ls="--", c="gray", label=f"Richardson estimate {P_inf:.0f} W (order {p:.2f})")
+    for k, r in enumerate(failed):  # a run that failed has no power: say so on the chart
+        print(f"h = {r['h_mm']} mm: the run failed (exit {r['exit']})")
+        ax[0].text(0.3, 0.3 - 0.07 * k, f"h = {r['h_mm']} mm: the run failed (exit {r['exit']})", transform=ax[0].transAxes, color="C3")
     ax[0].set_xlabel("h [mm]")
     ax[0].set_ylabel("shaft power [W]")
     ax[0].set_xscale("log")

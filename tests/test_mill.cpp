@@ -411,6 +411,12 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
   CHECK(P == test::near(1055.0).epsilon(0.1));
+  // Over the whole run, the ramp included, the books lose energy to the schemes and never make
+  // it (4.2 % of the shaft's work; the candidate check, books_make_energy, would stop a run that
+  // made more than a hundredth of the work plus the mill's kinetic energy scale).
+  MESSAGE("whole run: energy balance residual " << r.results.at("energy_balance"));
+  CHECK(r.results.at("energy_balance") > 0.02);
+  CHECK(r.results.at("energy_balance") < 0.07);
   // The beads' work is booked as their step applied the rotor's force (GranularStepStats::
   // turning_work); a trapezoid of the state's tractions at the steps' ends (the power column,
   // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: it left
@@ -517,24 +523,18 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(L < 0.018);
   CHECK(empty > 0.06);
   CHECK(empty < 0.095);
-  // With a lower floor, 0.02 rho_cp, 0.5 % of the work goes through such cells, and the angular
-  // momentum closes to 0.22 % (measured), the energy to 2.1 %. The power is 1364 W there, not
-  // 1055 W: docs/mill.md, known limits. (With the state's tractions' trapezoid as the torques,
-  // until 2026-12-24, the angular momentum closed to 2e-4 there; that trapezoid's error changed
-  // with the step, which the booking as the step applied it does not at the default floor, so the
-  // 2e-4 was in part a cancellation; not re-measured at other steps.)
+  // With a lower floor, 0.02 rho_cp, the run fails in its ramp: the dilute beads heat and stream
+  // away and the energy books make energy from nothing (books_make_energy): exit 3 at
+  // t = 0.0241 s, the last good state kept. Until 2026-12-25 nothing caught it, and the run went
+  // on to a power of 1361 W over 0.1-0.2 s, quoted as the floor's effect (docs/mill.md, known
+  // limits). Fails if the check is not wired into the candidate step (the run then ends with 0).
   const slurry::test::Ran low =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor");
-  REQUIRE(low.outcome.code == 0);
-  MESSAGE("empty_fraction 0.02: power " << low.results.at("power_mean_second_half") << " W, angular momentum balance "
-                                        << low.results.at("angular_momentum_balance_second_half") << ", work through partly empty cells "
-                                        << low.results.at("power_partly_empty_second_half") << ", energy balance "
-                                        << low.results.at("energy_balance_second_half"));
-  CHECK(std::fabs(low.results.at("angular_momentum_balance_second_half")) < 4e-3);
-  CHECK(low.results.at("power_partly_empty_second_half") < 0.01);
-  CHECK(low.results.at("energy_balance_second_half") > 0.012);
-  CHECK(low.results.at("energy_balance_second_half") < 0.03);
-  CHECK(low.results.at("power_mean_second_half") > 1.2 * P);
+  MESSAGE("empty_fraction 0.02: exit " << low.outcome.code << " at t = " << low.outcome.t << " s: " << low.outcome.message);
+  CHECK(low.outcome.code == 3);
+  CHECK(low.outcome.message.find("the energy books made") != std::string::npos);
+  CHECK(low.outcome.t > 0.01);
+  CHECK(low.outcome.t < 0.05);
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);
   CHECK(r.results.at("dissipation_share_drag") > 0.03);
@@ -1116,6 +1116,25 @@ TEST_CASE("mill.residence_time_of_the_feed_from_the_mean_liquid_flux") {
   CHECK(r.results.at("residence_time_mean") == test::near(r.results.at("residence_time_reached_over_feed")).epsilon(0.015));
   CHECK(r.results.at("residence_time_active_fraction") > 0.2);
   CHECK(r.results.at("residence_time_active_fraction") <= 1.0);
+}
+
+TEST_CASE("mill.books_that_make_energy_stop_the_run") {
+  // A run whose energy books make energy from nothing is a numerical instability, not a result:
+  // the candidate step is refused (exit 3, the last good state kept) once the energy made exceeds
+  // a hundredth of the shaft's work plus the mill's kinetic energy scale, 1/2 M (Omega r_disk)^2
+  // (at rest 1/2 M g H). On 2026-12-25 the closed chamber at h = 0.5 mm (100 x 400, CFL 0.2) made
+  // 74 J from 0.8 J of shaft work within 0.6 ms of its ramp (the dilute beads over the bed,
+  // docs/mill.md), and the damped fed mill there 7.0 J by t = 0.034 s against 6.3 J of work; both
+  // went on silently, and their powers over 0.1-0.2 s were the grid studies' finest points. (Those
+  // runs take minutes; here the rule on their numbers, and the closed mill's test above runs a
+  // lower floor to its exit 3 and checks that a sound run's whole books lose energy.)
+  CHECK(slurry::books_make_energy(18.38, 0.7622, 180.4));
+  CHECK(slurry::books_make_energy(7.0, 6.3, 181.3));                // the damped fed mill at 0.5 mm
+  CHECK_FALSE(slurry::books_make_energy(-7.31, 174.4, 180.4));      // the closed mill's whole run (25 x 100)
+  CHECK_FALSE(slurry::books_make_energy(0.39, 3.48, 181.3));        // the fed mill at 1 mm, its worst moment
+  CHECK_FALSE(slurry::books_make_energy(1.05e-6, 1.4e-8, 180.4));   // the first step's round-off
+  CHECK_FALSE(slurry::books_make_energy(1.81, 0.7622, 180.4));      // the bound: 0.01 (W + E) = 1.8116 J
+  CHECK(slurry::books_make_energy(1.82, 0.7622, 180.4));
 }
 
 TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
