@@ -379,7 +379,7 @@ class MillModel final : public Model {
             {"loss_cells_from_faces", loss_cells_from_faces_}, {"heat_withheld", heat_withheld_},
             {"rotor_impulse", rotor_impulse_}, {"housing_impulse", housing_impulse_}, {"displacement_work", displacement_work_},
             {"suspension_displaced", suspension_displaced_}, {"screen_one_way", fluid_->options().one_way[x_hi] ? 1.0 : 0.0},
-            {"screen_volume_in", screen_in_}};
+            {"screen_volume_in", screen_in_}, {"books_made_min", made_min_}};
   }
   std::string restart_refusal(const std::map<std::string, double>& r) const override {
     if (!r.count("work_laplacian_flux"))
@@ -447,6 +447,10 @@ class MillModel final : public Model {
     after_commit();
     last_ = rates();
     read_back_series();
+    // The books' running minimum (books_make_energy); a checkpoint without it gives the restart's
+    // own, at most 0.
+    made_min_ = std::min(0.0, booked_made());
+    get("books_made_min", made_min_);
   }
   void checkpointed() override { write_series(); }
 
@@ -512,14 +516,15 @@ class MillModel final : public Model {
       const double S = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_end_) * dt_ + displacement_work_ + mill_->last_displacement_work() +
                        floor_heat_ + heat.floor_added;
       const double made = energy_parts(true).total() - energy0_ + D + F - W - S;
-      if (books_make_energy(made, W, kinetic_scale_)) {
-        char buf[640];
+      if (books_make_energy(made, made_min_, W, kinetic_scale_)) {
+        const double low = std::min(made_min_, 0.0);
+        char buf[720];
         std::snprintf(buf, sizeof buf,
-                      "the energy books made %.4g J from nothing (the phases' energy gained, dissipated and carried out, less what "
-                      "the shaft and the sources put in), more than a hundredth of the shaft's work %.4g J plus the mill's kinetic "
-                      "energy scale %.4g J: a numerical instability, the beads' kinetic energy now %.4g J and their thermal "
-                      "energy %.4g J (docs/mill.md, known limits)",
-                      made, W, kinetic_scale_, energy_parts(true).ke_b, energy_parts(true).thermal);
+                      "the energy books made %.4g J from nothing since their lowest, %.4g J (the phases' energy gained, dissipated "
+                      "and carried out, less what the shaft and the sources put in), more than the bound 0.01 (|W| + K) = %.4g J "
+                      "with the shaft's work W = %.4g J and the mill's kinetic energy scale K = %.4g J: a numerical instability, "
+                      "the beads' kinetic energy now %.4g J and their thermal energy %.4g J (docs/mill.md, known limits)",
+                      made - low, low, books_bound(W, kinetic_scale_), W, kinetic_scale_, energy_parts(true).ke_b, energy_parts(true).thermal);
         return buf;
       }
     }
@@ -594,6 +599,7 @@ class MillModel final : public Model {
       }
     }
     last_ = now;
+    made_min_ = std::min(made_min_, booked_made());
     if (rtd_ && t_now_ - dt_ >= window_ * (1.0 - 1e-12)) add_to_window();
     series_.push_back(row(t_now_));
   }
@@ -1206,7 +1212,8 @@ class MillModel final : public Model {
     double total() const { return ke_f + ke_b + pe + thermal; }
   };
   // Of the committed state, or of the candidate (the __next fields; the fluid's density from its
-  // candidate alpha).
+  // candidate alpha, which is what f_rho holds once committed: the mill's fluid carries its momentum
+  // consistently, MomentumTransport::consistent, whose properties are the new alpha's).
   Energy energy_parts(bool candidate = false) const {
     const Grid g = grid_;
     const std::string n = candidate ? "__next" : "";
@@ -1243,6 +1250,11 @@ class MillModel final : public Model {
     return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7], s.v[8]};
   }
   double energy() const { return energy_parts().total(); }
+  // The energy the committed books have made since the start [J] (books_make_energy): the
+  // negative of the whole run's balance residual times the work.
+  double booked_made() const {
+    return energy() - energy0_ + (diss_f_ + diss_g_ + diss_d_) + energy_out_ - work_ - (buoyancy_work_ + displacement_work_ + floor_heat_);
+  }
   // The mill's kinetic energy scale [J] (books_make_energy): the chamber's contents (beads,
   // suspension, air) at the disks' rim speed, 1/2 M (Omega r_disk)^2, or, for a rotor at rest or
   // slow, at the speed of a fall through the chamber, 1/2 M g H.
@@ -1335,6 +1347,7 @@ class MillModel final : public Model {
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, product_level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double kinetic_scale_ = 0;  // [J] (kinetic_scale())
+  double made_min_ = 0;       // [J] the least the committed books have made (booked_made())
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]

@@ -32,19 +32,25 @@ inline bool buoyancy_runs_away(double buoyancy_work, double shaft_work, double e
   return buoyancy_work > 0.01 * (shaft_work > 0 ? shaft_work : -shaft_work) + 1e-3 * (energy_scale > 0 ? energy_scale : -energy_scale);
 }
 
-// Whether the energy books have made energy from nothing: `made` [J] is the phases' energy
+// Whether the energy books have made energy from nothing. `made` [J] is the phases' energy
 // (kinetic, potential, thermal) gained since the start, plus what was dissipated and carried out,
-// less what the shaft, the buoyancy, the displaced volume and the temperature floor put in. A
-// sound run loses energy to its schemes (made < 0 over the run); at its worst moment the sweep's
-// runs had made below 1e-6 of the bound's scale, the fed mill at h = 1 mm 2.4e-3 (a small event
-// at t = 0.027 s that died out). It is a numerical instability when made exceeds a hundredth of
-// the shaft's work [J] plus the mill's kinetic energy scale [J] (1/2 M (Omega r_disk)^2 of the
-// chamber's contents, at rest 1/2 M g H): on 2026-12-25 the closed chamber at h = 0.5 mm made
-// 74 J from 0.8 J of shaft work within 0.6 ms of its ramp (the dilute beads over the bed heating
-// themselves, docs/mill.md), and the damped fed mill there 7 J by t = 0.034 s; both went on
-// silently.
-inline bool books_make_energy(double made, double shaft_work, double kinetic_scale) {
-  return made > 0.01 * ((shaft_work > 0 ? shaft_work : -shaft_work) + (kinetic_scale > 0 ? kinetic_scale : -kinetic_scale));
+// less what the shaft, the buoyancy, the displaced volume and the temperature floor put in; a sound
+// run loses energy to its schemes, so made falls. It is a numerical instability when made rises
+// above the lowest it has been (`made_min`, at most 0) by more than 0.01 (|W| + K), W the shaft's
+// work [J] and K the mill's kinetic energy scale [J] (1/2 M (Omega r_disk)^2 of the chamber's
+// contents, at rest 1/2 M g H). Measured from the running minimum, a burst late in a run counts
+// in full, not against the schemes' losses before it. At their worst moment the sweep's runs had
+// risen below 1e-6 of (|W| + K), the fed mill at h = 1 mm 2.4e-3 (a small event at t = 0.027 s
+// that died out), the damped closed chamber at 0.5 mm 7e-4. On 2026-12-25 the closed chamber at
+// h = 0.5 mm had made 74 J from 0.8 J of shaft work within 0.6 ms of its ramp (the dilute beads
+// over the bed heating themselves, docs/mill.md), the damped fed mill there 7 J by t = 0.034 s;
+// both went on silently. A made that is not a number is an instability too.
+inline double books_bound(double shaft_work, double kinetic_scale) {
+  return 0.01 * ((shaft_work > 0 ? shaft_work : -shaft_work) + (kinetic_scale > 0 ? kinetic_scale : -kinetic_scale));
+}
+inline bool books_make_energy(double made, double made_min, double shaft_work, double kinetic_scale) {
+  const double low = made_min < 0 ? made_min : 0.0;
+  return !(made - low <= books_bound(shaft_work, kinetic_scale));
 }
 
 }  // namespace slurry

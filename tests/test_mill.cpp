@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -525,7 +526,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(empty < 0.095);
   // With a lower floor, 0.02 rho_cp, the run fails in its ramp: the dilute beads heat and stream
   // away and the energy books make energy from nothing (books_make_energy): exit 3 at
-  // t = 0.0241 s, the last good state kept. Until 2026-12-25 nothing caught it, and the run went
+  // t = 0.0240 s, the last good state kept. Until 2026-12-25 nothing caught it, and the run went
   // on to a power of 1361 W over 0.1-0.2 s, quoted as the floor's effect (docs/mill.md, known
   // limits). Fails if the check is not wired into the candidate step (the run then ends with 0).
   const slurry::test::Ran low =
@@ -533,8 +534,23 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("empty_fraction 0.02: exit " << low.outcome.code << " at t = " << low.outcome.t << " s: " << low.outcome.message);
   CHECK(low.outcome.code == 3);
   CHECK(low.outcome.message.find("the energy books made") != std::string::npos);
-  CHECK(low.outcome.t > 0.01);
-  CHECK(low.outcome.t < 0.05);
+  CHECK(low.outcome.t > 0.023);  // (measured 0.0240 s)
+  CHECK(low.outcome.t < 0.025);
+  // The step refused is the first whose books cross the bound 0.01 (|W| + K) (the energy made grows
+  // a few per cent a step there), with K = 1/2 M (Omega r_disk)^2 of the chamber's 5.1 kg at
+  // 2000 rpm; the message's figures say so.
+  auto figure = [&](const std::string& after) {
+    const std::size_t at = low.outcome.message.find(after);
+    REQUIRE(at != std::string::npos);
+    return std::strtod(low.outcome.message.c_str() + at + after.size(), nullptr);
+  };
+  const double made = figure("the energy books made "), bound = figure("(|W| + K) = "), W = figure("work W = "),
+               K = figure("scale K = ");
+  MESSAGE("made " << made << " J, bound " << bound << " J, W " << W << " J, K " << K << " J");
+  CHECK(bound == test::near(0.01 * (W + K)).epsilon(1e-3));
+  CHECK(K == test::near(180.4).epsilon(0.01));
+  CHECK(made > bound);
+  CHECK(made < 1.1 * bound);
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);
   CHECK(r.results.at("dissipation_share_drag") > 0.03);
@@ -1128,13 +1144,22 @@ TEST_CASE("mill.books_that_make_energy_stop_the_run") {
   // went on silently, and their powers over 0.1-0.2 s were the grid studies' finest points. (Those
   // runs take minutes; here the rule on their numbers, and the closed mill's test above runs a
   // lower floor to its exit 3 and checks that a sound run's whole books lose energy.)
-  CHECK(slurry::books_make_energy(18.38, 0.7622, 180.4));
-  CHECK(slurry::books_make_energy(7.0, 6.3, 181.3));                // the damped fed mill at 0.5 mm
-  CHECK_FALSE(slurry::books_make_energy(-7.31, 174.4, 180.4));      // the closed mill's whole run (25 x 100)
-  CHECK_FALSE(slurry::books_make_energy(0.39, 3.48, 181.3));        // the fed mill at 1 mm, its worst moment
-  CHECK_FALSE(slurry::books_make_energy(1.05e-6, 1.4e-8, 180.4));   // the first step's round-off
-  CHECK_FALSE(slurry::books_make_energy(1.81, 0.7622, 180.4));      // the bound: 0.01 (W + E) = 1.8116 J
-  CHECK(slurry::books_make_energy(1.82, 0.7622, 180.4));
+  // The measured stops (made, its running minimum, the shaft's work, the kinetic scale [J]):
+  CHECK(slurry::books_make_energy(1.82, 0.0, 0.74, 180.4));          // the closed chamber at 0.5 mm, t = 0.0142 s
+  CHECK(slurry::books_make_energy(1.89, -0.01, 5.32, 181.3));        // the damped fed mill at 0.5 mm, t = 0.0317 s
+  CHECK(slurry::books_make_energy(74.0, 0.0, 0.79, 180.4));          // what the first went on to make
+  // Sound runs: the closed mill's whole run at 25 x 100, the fed mill at 1 mm at its worst moment,
+  // the first step's round-off.
+  CHECK_FALSE(slurry::books_make_energy(-7.31, -7.31, 174.4, 180.4));
+  CHECK_FALSE(slurry::books_make_energy(0.39, -0.05, 3.48, 181.3));
+  CHECK_FALSE(slurry::books_make_energy(1.05e-6, 0.0, 1.4e-8, 180.4));
+  // The bound, 0.01 (|W| + K) = 1.8116 J here, counted from the running minimum: a burst after the
+  // schemes have lost 10 J is caught as soon as it has made the bound since then.
+  CHECK_FALSE(slurry::books_make_energy(1.81, 0.0, 0.7622, 180.4));
+  CHECK(slurry::books_make_energy(1.82, 0.0, 0.7622, 180.4));
+  CHECK_FALSE(slurry::books_make_energy(-10.0 + 1.81, -10.0, 0.7622, 180.4));
+  CHECK(slurry::books_make_energy(-10.0 + 1.82, -10.0, 0.7622, 180.4));
+  CHECK(slurry::books_make_energy(std::nan(""), 0.0, 0.7622, 180.4));  // not a number: an instability
 }
 
 TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
