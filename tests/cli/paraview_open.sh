@@ -21,8 +21,19 @@ for run in $XDMF_RUNS; do
 done
 
 # The picture: face-on by default, so the field fills a rectangle of the domain's aspect
-# (2 m x 1.6 m); seen edge-on it would be a line.
-expect 0 "pvbatch renders the 2-D run" -- xvfb-run -a pvbatch "$SRC/scripts/paraview_picture.py" \
+# (2 m x 1.6 m); seen edge-on it would be a line. xvfb-run -a can hand pvbatch a display its Xvfb
+# does not serve yet ("bad X server connection", pvbatch aborts: seen once in a CI dry run on
+# 2026-12-25, the same test passing before and after): such a start is tried once more, any other
+# failure is the test's. (expect sends this function's stderr to $WORK/err.)
+render_picture() {
+  xvfb-run -a pvbatch "$@" && return 0
+  local code=$?
+  grep -q 'bad X server connection' "$WORK/err" || return $code
+  echo "retrying: the X server was not ready" >&2
+  sleep 2
+  xvfb-run -a pvbatch "$@"
+}
+expect 0 "pvbatch renders the 2-D run" -- render_picture "$SRC/scripts/paraview_picture.py" \
   "$WORK/cartesian2" "$WORK/cartesian2.png"
 expect 0 "the picture shows the x-y plane face-on" -- /usr/bin/python3 -c '
 import sys
