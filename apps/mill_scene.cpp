@@ -449,7 +449,7 @@ class MillModel final : public Model {
     read_back_series();
     // The books' running minimum (books_make_energy); a checkpoint without it gives the restart's
     // own, at most 0.
-    made_min_ = std::min(0.0, booked_made());
+    made_min_ = std::min(0.0, books_made(series_.back()));
     get("books_made_min", made_min_);
   }
   void checkpointed() override { write_series(); }
@@ -515,7 +515,8 @@ class MillModel final : public Model {
       const double F = energy_out_ + last_.outflux * dt_;
       const double S = buoyancy_work_ + 0.5 * (last_.buoyancy + buoyancy_end_) * dt_ + displacement_work_ + mill_->last_displacement_work() +
                        floor_heat_ + heat.floor_added;
-      const double made = energy_parts(true).total() - energy0_ + D + F - W - S;
+      const Energy e = energy_parts(true);
+      const double made = books_made(e.total(), W, D, F, S);
       if (books_make_energy(made, made_min_, W, kinetic_scale_)) {
         const double low = std::min(made_min_, 0.0);
         char buf[720];
@@ -524,7 +525,7 @@ class MillModel final : public Model {
                       "and carried out, less what the shaft and the sources put in), more than the bound 0.01 (|W| + K) = %.4g J "
                       "with the shaft's work W = %.4g J and the mill's kinetic energy scale K = %.4g J: a numerical instability, "
                       "the beads' kinetic energy now %.4g J and their thermal energy %.4g J (docs/mill.md, known limits)",
-                      made - low, low, books_bound(W, kinetic_scale_), W, kinetic_scale_, energy_parts(true).ke_b, energy_parts(true).thermal);
+                      made - low, low, books_bound(W, kinetic_scale_), W, kinetic_scale_, e.ke_b, e.thermal);
         return buf;
       }
     }
@@ -599,9 +600,9 @@ class MillModel final : public Model {
       }
     }
     last_ = now;
-    made_min_ = std::min(made_min_, booked_made());
     if (rtd_ && t_now_ - dt_ >= window_ * (1.0 - 1e-12)) add_to_window();
     series_.push_back(row(t_now_));
+    made_min_ = std::min(made_min_, books_made(series_.back()));
   }
   double reference_scale(const std::string& f) const override {
     if (f == "b_rho") return beads_->options().material.rho_cp;
@@ -1250,10 +1251,15 @@ class MillModel final : public Model {
     return {s.v[0], s.v[1], s.v[2], s.v[3], s.v[4], s.v[5], s.v[6], s.v[7], s.v[8]};
   }
   double energy() const { return energy_parts().total(); }
-  // The energy the committed books have made since the start [J] (books_make_energy): the
-  // negative of the whole run's balance residual times the work.
-  double booked_made() const {
-    return energy() - energy0_ + (diss_f_ + diss_g_ + diss_d_) + energy_out_ - work_ - (buoyancy_work_ + displacement_work_ + floor_heat_);
+  // The energy the books have made since the start [J] (books_make_energy), from the phases'
+  // energy [J] and the books' sums [J]: the shaft's work, the dissipated, the carried out and the
+  // sources' (buoyancy, displaced volume, temperature floor); of a committed row, the negative of
+  // the balance's residual times the work.
+  double books_made(double energy, double work, double dissipated, double out, double sources) const {
+    return energy - energy0_ + dissipated + out - work - sources;
+  }
+  double books_made(const Row& r) const {
+    return books_made(r.energy, r.work, r.diss_f + r.diss_g + r.diss_d, r.energy_out, r.buoyancy_work + r.displacement_work + r.floor_heat);
   }
   // The mill's kinetic energy scale [J] (books_make_energy): the chamber's contents (beads,
   // suspension, air) at the disks' rim speed, 1/2 M (Omega r_disk)^2, or, for a rotor at rest or
@@ -1347,7 +1353,7 @@ class MillModel final : public Model {
   double R_ = 0, H_ = 0, g_ = 9.81, r_shaft_ = 0, r_disk_ = 0, t_disk_ = 0, omega_ = 0, ramp_ = 0, spin_now_ = 0;
   double rho_bead_ = 6000, d_ = 8e-4, filling_ = 0.7, T0_ = 1e-6, level_ = 0, product_level_ = 0, cfl_ = 0.2, dt_fixed_ = 0, hmin_ = 1, u_scale_ = 1;
   double kinetic_scale_ = 0;  // [J] (kinetic_scale())
-  double made_min_ = 0;       // [J] the least the committed books have made (booked_made())
+  double made_min_ = 0;       // [J] the least the committed books have made (books_made of the rows)
   double t_now_ = 0, t_next_ = 0, dt_ = 0, energy0_ = 0, work_ = 0, diss_f_ = 0, diss_g_ = 0, diss_d_ = 0;
   double buoyancy_work_ = 0;  // [J]
   double floor_heat_ = 0;     // [J]
