@@ -46,6 +46,10 @@ Schema granular_schema() {
            "acoustic CFL) or explicit (needs c dt < h with c^2 = dP/drho, which diverges at rho_cp)");
   s.choice("granular.dissipation", "implicit", {"implicit", "explicit"},
            "the dissipation -rho eps T: implicit (exponential factor, positive for any eps dt) or explicit (needs eps dt < 1)");
+  s.choice("granular.bulk_heating", "stress_work", {"stress_work", "cells"},
+           "the bulk viscous heating zeta (div v)^2 with the semi-implicit pressure: the work the pressure correction's bulk "
+           "stress did on the flow (stress_work) or zeta (div v)^2 of the cell (cells, the scheme before 2026-12-25: where the "
+           "density falls steeply along the flow it heats more than the stress took, energy from nothing; docs/granular.md)");
   s.real("granular.empty_fraction", 0.05, "1",
          "a cell with rho below empty_fraction * rho_cp counts as partly empty of grains: its viscosities and conductivity "
          "are scaled by rho / (empty_fraction rho_cp), and that density stands in for rho as inertia and least face density "
@@ -102,6 +106,7 @@ class GranularModel final : public Model {
     o.pressure = scene.get_string("granular.pressure") == "explicit" ? GranularPressure::explicit_update : GranularPressure::semi_implicit;
     o.dissipation = scene.get_string("granular.dissipation") == "explicit" ? GranularDissipation::explicit_update
                                                                             : GranularDissipation::implicit_exponential;
+    o.bulk_heating = scene.get_string("granular.bulk_heating") == "cells" ? BulkHeating::cell_divergence : BulkHeating::stress_work;
     o.rho_floor = scene.get_real("granular.empty_fraction") * rho_cp;
     o.T_floor = scene.get_real("granular.T_floor");
     o.wall_friction = scene.get_real("granular.wall_friction");
@@ -226,6 +231,7 @@ class GranularModel final : public Model {
     // (the scene's fill, computed again) less what is here. The time series restarts.
     mass0_ = initial_mass();
     mass_out_ = mass0_ - mass();
+    transport_loss_ = dissipated_ = floor_heat_ = 0.0;
   }
 
   DtLimit stable_dt(double) override {
@@ -256,6 +262,9 @@ class GranularModel final : public Model {
   void commit() override {
     const auto& st = gs_->last_stats();
     mass_out_ += st.outflow;
+    transport_loss_ -= st.transport_energy;
+    dissipated_ += st.temperature.dissipated;
+    floor_heat_ += st.temperature.floor_added;
     rho_max_seen_ = std::max(rho_max_seen_, st.rho_max);
     rho_min_seen_ = std::min(rho_min_seen_, st.rho_min);
     gs_->commit();
@@ -343,10 +352,13 @@ class GranularModel final : public Model {
   void write_files(const std::string& dir) override {
     std::ostringstream o;
     o.precision(10);
-    o << "t,mass,mass_out,rho_max,T_mean,kinetic_energy,thermal_energy,potential_energy\n";
+    // The last three columns are summed since the series began (a restart begins it again): the
+    // kinetic energy the momentum's upwind transport lost (not heat: the scheme's own loss),
+    // the inelastic dissipation rho eps T, and the heat the temperature floor added [J] (2-D: per m).
+    o << "t,mass,mass_out,rho_max,T_mean,kinetic_energy,thermal_energy,potential_energy,transport_loss,dissipated,floor_heat\n";
     for (const auto& s : series_)
       o << s.t << "," << s.mass << "," << s.mass_out << "," << s.rho_max << "," << s.T << "," << s.ke << "," << s.thermal << ","
-        << s.potential << "\n";
+        << s.potential << "," << s.transport_loss << "," << s.dissipated << "," << s.floor_heat << "\n";
     write_text_atomic(dir + "/granular.csv", o.str());
     // Profiles over y, averaged over x (and z): what the column test compares with its ODE.
     const Grid g = grid_;
@@ -392,6 +404,7 @@ class GranularModel final : public Model {
  private:
   struct Sample {
     double t, mass, mass_out, rho_max, T, ke, thermal, potential;  // energies [J] (2-D: per m)
+    double transport_loss, dissipated, floor_heat;                 // [J] (2-D: per m), since the series began
   };
   struct Means {
     double rho, T, P, PK, tau, gamma, P_mid, rho_mid;  // means; the shear's over the middle half
@@ -426,7 +439,7 @@ class GranularModel final : public Model {
                                     for (int d = 0; d < g.dim; ++d) phi -= gr[std::size_t(d)] * g.centre(d, d == 0 ? i : d == 1 ? j : k);
                                     return Acc{V * r, V * r * T(i, j, k), 0.5 * V * r * s2, r, V * r * phi};
                                   });
-    return {t, a.m, mass_out_, a.rmax, a.m > 0 ? a.mT / a.m : 0.0, a.ke, 1.5 * a.mT, a.pe};
+    return {t, a.m, mass_out_, a.rmax, a.m > 0 ? a.mT / a.m : 0.0, a.ke, 1.5 * a.mT, a.pe, transport_loss_, dissipated_, floor_heat_};
   }
   // Volume means; the shear stress and rate of simple shear (tau_xy = eta du/dy, or on an
   // axisymmetric grid tau_r_theta = eta (dw/dr - w/r)) over the middle half between the walls.
@@ -507,6 +520,7 @@ class GranularModel final : public Model {
   int worst_iterations_ = 0;
   double t_next_ = 0, mass0_ = 0, mass_out_ = 0, rho_max_seen_ = 0, rho_min_seen_ = 1e300;
   std::vector<Sample> series_;
+  double transport_loss_ = 0, dissipated_ = 0, floor_heat_ = 0;  // [J] (Sample)
 };
 
 }  // namespace

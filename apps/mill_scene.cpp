@@ -104,6 +104,11 @@ Schema mill_schema() {
            "the beads' viscous heating: faces (the kinetic energy their stresses take, face by face as their momentum loses it) "
            "or cells (2 eta kappa:kappa of the cell-centred strain rate, as the granular scenes have it: it misses a part of "
            "the loss at the disks' rims, and the energy balance stays open by it)");
+  s.choice("mill.bulk_heating", "stress_work", {"stress_work", "cells"},
+           "the beads' bulk viscous heating zeta (div v)^2: the work the pressure correction's bulk stress did on their flow "
+           "(stress_work) or zeta (div v)^2 of the cell (cells, the scheme before 2026-12-25: where the beads' density falls "
+           "steeply along the flow it heats more than the stress took; at h = 0.5 mm the books then make energy and the run "
+           "stops, exit 3; docs/mill.md)");
   s.choice("mill.partly_empty_heating", "fill_scaled", {"fill_scaled", "seed"},
            "the beads' heating in partly empty cells (rho < mill.empty_fraction rho_cp, their viscosities scaled by rho / "
            "rho_floor): scaled by rho / rho_floor once more, as their inertia rho_floor takes that share of the stresses' work "
@@ -256,6 +261,7 @@ class MillModel final : public Model {
     b.rho_floor = scene.get_real("mill.empty_fraction") * rho_cp;
     b.T_floor = scene.get_real("mill.T_floor");
     b.heating = scene.get_string("mill.granular_heating") == "cells" ? GranularHeating::cell_strain : GranularHeating::momentum_faces;
+    b.bulk_heating = scene.get_string("mill.bulk_heating") == "cells" ? BulkHeating::cell_divergence : BulkHeating::stress_work;
     b.partly_empty_heating = scene.get_string("mill.partly_empty_heating") == "seed" ? PartlyEmptyHeating::seed : PartlyEmptyHeating::fill_scaled;
     b.momentum_transport = reconstruction_named(scene.get_string("mill.bead_transport"), Reconstruction::upwind);
     b.solver.pcg = true;

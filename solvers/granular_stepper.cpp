@@ -139,6 +139,7 @@ GranularStepper::GranularStepper(FieldStore& store, const BoundarySet& bc, Granu
   s_.add(p + "moved", "kg/m^3");
   for (int c = 0; c < nc_; ++c) s_.add(p + "transport_" + std::to_string(c), "kg/(m^2 s^2)");
   if (opt_.pressure == GranularPressure::explicit_update) s_.add(p + "P_momentum", "Pa");
+  if (correction_heats()) s_.add(p + "bulk_heat", "W/m^3");
   state_ = {p + "rho"};
   next_ = {p + "rho__next"};
   for (int c = 0; c < nc_; ++c) {
@@ -751,6 +752,17 @@ void GranularStepper::pressure_correction(double dt) {
       U(i, j, k) -= dt * (dP(i, j, k) - dP(i - di, j - dj, k - dk)) / (h * rf(i, j, k));
     });
   }
+  if (!correction_heats()) return;
+  // The bulk stress's share of dP is (zeta + eta) / (rho dt) of c^2's (the linearised equation
+  // above, the cap a <= acap taken as stiffening both shares alike): its work on the corrected
+  // faces, -dP_bulk div U, less the eta (div U)^2 that 2 eta kappa:kappa heats (BulkHeating).
+  const ConstView Ux = cv(faces_next_[0]), Uy = cv(faces_next_[1]), Uz = g.dim == 3 ? cv(faces_next_[2]) : ConstView{};
+  const View q = vw(field("bulk_heat"));
+  parallel_for("granular_bulk_heat", cell_box(g.n), [=](int i, int j, int k) {
+    const double rc = std::max(rho(i, j, k), floor), bulk = (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
+    const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / g.cell_volume(i, j, k);
+    q(i, j, k) = bulk_stress_work(dP(i, j, k), div, c2(i, j, k), bulk, eta(i, j, k));
+  });
 }
 
 // rho' = rho - dt div(rho_up U) with the corrected faces; the candidate's bounds.
@@ -918,6 +930,8 @@ void GranularStepper::temperature(double dt) {
   const bool implicit = opt_.dissipation == GranularDissipation::implicit_exponential;
   const bool faces_heat = opt_.heating == GranularHeating::momentum_faces;
   const bool seed_heating = opt_.partly_empty_heating == PartlyEmptyHeating::seed;
+  const bool work_heats = correction_heats();
+  const ConstView bulk_heat = work_heats ? cv(field("bulk_heat")) : ConstView{};
   const viscous::FaceMu mu{cv(field("eta_x")), cv(field("eta_y")), g.dim == 3 ? cv(field("eta_z")) : ConstView{}};
   // An extra decay rate of T [1/s] a coupled model supplies (a liquid damping the fluctuations),
   // or none.
@@ -1002,8 +1016,11 @@ void GranularStepper::temperature(double dt) {
     // the heat (without the factor the dust above a bed gained energy from nothing), unless the
     // options take the seed's heating (PartlyEmptyHeating).
     const double fill = seed_heating ? 1.0 : std::min(1.0, rc / floor);
-    const double heat = std::max(0.0, fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + lap_fix + zeta(i, j, k) * div * div + (div < 0 ? -p * div : 0.0)));
-    const double expansion = div > 0 ? fill * (2.0 / 3.0) * p * div / (rc * t) : 0.0;  // a rate [1/s], scaled as the heat
+    const double bulk = work_heats ? bulk_heat(i, j, k) : zeta(i, j, k) * div * div;
+    const double source = fill * (2.0 / 3.0) * (2.0 * eta(i, j, k) * inv.kk + lap_fix + bulk + (div < 0 ? -p * div : 0.0));
+    const double heat = std::max(0.0, source);
+    // The expansion's work and a negative heating (BulkHeating) as rates [1/s] on T, scaled as the heat.
+    const double expansion = ((div > 0 ? fill * (2.0 / 3.0) * p * div : 0.0) + (work_heats ? heat - source : 0.0)) / (rc * t);
     const double eps_n = granular::transport(m, rho(i, j, k), t).eps;
     if (implicit) {
       // The mid-step temperature of the cell's own balance dT/dt = S / rho - eps T over dt / 2

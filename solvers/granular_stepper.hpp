@@ -41,8 +41,9 @@
 //     which is exact for constant eps, second order for eps(T) (the homogeneous cooling test
 //     measures it), positive for any eps dt, and whose steady states balance S = rho eps T
 //     exactly (independent of dt). Heating S = 2/3 (2 eta kappa:kappa + zeta (div v)^2
-//     - P div v); the expansion part of -P div v (div v > 0) is a sink, linearised as a rate on
-//     T (Patankar) so that it never drives T below 0. (dissipation = "explicit": phi = dt and
+//     - P div v), its bulk part the correction's work (BulkHeating); the expansion part of
+//     -P div v (div v > 0) is a sink, linearised as a rate on T (Patankar) so that it never
+//     drives T below 0. (dissipation = "explicit": phi = dt and
 //     T' = T (1 - eps dt) + ..., negative once eps dt > 1: kept to show where it fails.)
 //
 // Floors (documented in docs/granular.md): below rho_floor [kg/m^3] a cell counts as (partly)
@@ -94,6 +95,29 @@ enum class GranularHeating { cell_strain, momentum_faces };
 // those viscosities (seed: the heat is what the momentum's operator dissipates). In the mill's
 // closed chamber fill_scaled leaves 2.1 points more of the energy balance open (docs/mill.md).
 enum class PartlyEmptyHeating { fill_scaled, seed };
+// The bulk viscous heating zeta (div v)^2 with the semi-implicit pressure. The correction applies
+// the bulk stress (zeta + eta) div v through its linearised mass balance, div v = -d(rho) / (rho dt)
+// = div(rho_up U) / max(rho, rho_floor): as a share of dP, whose work on the corrected faces,
+// -dP_bulk div U, is (zeta + eta) (div U)^2 only where rho is uniform (div(rho_up U) / rho is div U
+// plus the advective U.grad(rho) / rho, of either sign). Where the density falls steeply along the
+// flow (dilute beads streaming off a hot bed) zeta (div U)^2 of the cell (cell_divergence, the
+// scheme until 2026-12-25) heated more than the stress took, T and zeta ~ sqrt(T) rose, and the loop
+// made energy from nothing (the mill at h = 0.5 mm, docs/mill.md). stress_work heats the beads by
+// that work less the eta (div U)^2 that 2 eta kappa:kappa already holds (zeta (div U)^2 where rho is
+// uniform); a cell where that makes the heating negative (the advective part accelerated the flow)
+// pays the difference from its T as a Patankar rate, booked with the expansion.
+// (The explicit pressure lags the bulk stress and heats by cell_divergence.)
+enum class BulkHeating { stress_work, cell_divergence };
+
+// stress_work's bulk heating [W/m^3] of one cell: the share bulk / (c2 + bulk) of the correction
+// dP [Pa] (bulk = (zeta + eta) / (max(rho, rho_floor) dt) [m^2/s^2], c2 = dP/drho) times -div U
+// [1/s] of the corrected faces, less eta (div U)^2 (eta [Pa s]). With dP = -(c2 + bulk) dt
+// div(rho_up U) it is (zeta + eta) div U div(rho_up U) / rho - eta (div U)^2: zeta (div U)^2 where
+// div(rho_up U) = rho div U.
+inline double bulk_stress_work(double dP, double div, double c2, double bulk, double eta) noexcept {
+  const double ce = c2 + bulk;
+  return (ce > 0.0 ? -dP * div * bulk / ce : 0.0) - eta * div * div;
+}
 
 struct GranularOptions {
   std::string prefix;                          // field names: prefix + rho, u, v, w, T, P, ...
@@ -104,6 +128,7 @@ struct GranularOptions {
   GranularDissipation dissipation = GranularDissipation::implicit_exponential;
   GranularHeating heating = GranularHeating::cell_strain;  // momentum_faces: no Coulomb walls, no outlet
   PartlyEmptyHeating partly_empty_heating = PartlyEmptyHeating::fill_scaled;
+  BulkHeating bulk_heating = BulkHeating::stress_work;
   double rho_floor = 80.0;                     // [kg/m^3] (the scene: 5 % of rho_cp)
   double T_floor = 1e-6;                       // [m^2/s^2]
   std::array<bool, 6> coulomb{};               // no_slip faces with Coulomb friction
@@ -129,7 +154,7 @@ struct GranularOptions {
 struct TemperatureLedger {
   double heated = 0;       // 3/2 S V dt: the heating the step added (viscous, bulk, compression)
   double dissipated = 0;   // the inelastic collisions' share, 3/2 rho eps T
-  double expanded = 0;     // the expansion's share, 3/2 P div v (div v > 0): work, not a loss
+  double expanded = 0;     // the expansion's share, 3/2 P div v (div v > 0), and a negative bulk heating's: work, not a loss
   double sunk = 0;         // the extra sink's share (set_temperature_sink)
   double floor_added = 0;  // 3/2 rho (T_floor - T') V where the floor raised T'
   // Not in T': the heat PartlyEmptyHeating::fill_scaled kept from partly empty cells, (1 - rho /
@@ -246,6 +271,10 @@ class GranularStepper {
   void velocity_correction(double dt);
   void temperature(double dt);
   void track(const SolveStats& st);
+  // The bulk heating taken from the pressure correction's work (BulkHeating::stress_work).
+  bool correction_heats() const {
+    return opt_.pressure == GranularPressure::semi_implicit && opt_.bulk_heating == BulkHeating::stress_work;
+  }
   ConstView open_cells() const { return has_solid_ ? cv(field("open")) : ConstView{}; }
   // The solids' velocity into the solid cells of `vel` (0 in the plane, omega r as swirl).
   void impose_solid(const std::vector<std::string>& vel);

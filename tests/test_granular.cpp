@@ -247,43 +247,64 @@ TEST_CASE("granular.mass_is_conserved_to_round_off_in_a_closed_box") {
   CHECK(r.results.at("rho_max_over_rho_cp") < 1.0);
 }
 
-TEST_CASE("granular.elastic_collapse_keeps_its_energy_within_six_percent_at_two_grids") {
+TEST_CASE("granular.elastic_collapse_makes_no_energy_beyond_its_transport_loss_at_two_grids") {
   // eps0 = 0, no Coulomb walls: kinetic + thermal (3/2 rho T) + potential energy is conserved by
-  // the equations. The collocated scheme loses some in the fall and gains some at the impact,
-  // more on the finer grid: measured -5.3 % ... +3.5 % at 32^2 and -0.1 % ... +5.0 % at 64^2
-  // (docs/granular.md, known limits; bounded at +4.5 % and +6 %). The momentum transport that took the cell's own velocity
-  // implicit on the inflow side (too slow by 1 / (1 + CFL), until 2026-12-22) measured
-  // -4.9 % ... 0 % and -0.6 % ... +15.3 %: the bound at 64^2 fails it. A sign error in the
-  // compression heating, the expansion sink or the viscous heating moves it far more.
-  for (const int n : {32, 64}) {
-    CAPTURE(n);
-    const std::string out = slurry::test::scratch_dir("granular_energy_" + std::to_string(n)).string();
+  // the equations. The scheme's upwind momentum transport loses kinetic energy it does not heat
+  // (granular.csv books it, transport_loss: 11.7 % and 8.9 % of the initial energy here); what the
+  // books then hold, B = E - E0 + transport_loss (+ dissipated - floor_heat, both 0 here), may fall
+  // (the impact's other scheme losses) but must not rise: measured -7.7 % ... 0 at 32^2 and
+  // -9.7 % ... 0 at 64^2 (bounded at +0.5 % and -12 %). With the bulk heating taken as zeta (div v)^2
+  // of the cell (granular.bulk_heating = "cells", the scheme until 2026-12-25) the beads heat more
+  // than the pressure correction's bulk stress took (here that stress, through the advective part
+  // of its linearised mass balance, even gave the flow energy: -0.022 J against the cells'
+  // 0.147 J of zeta (div v)^2 heat at 32^2): B ends at +8.1 % and +11.9 % (asserted above +5 % at
+  // 64^2), energy from nothing. A sign error in the compression heating, the expansion sink or the
+  // viscous heating moves it far more.
+  auto books = [](const std::string& bulk, int n) {
+    const std::string out = slurry::test::scratch_dir("granular_energy_" + bulk + "_" + std::to_string(n)).string();
     const std::string grid = "grid.n=[" + std::to_string(n) + "," + std::to_string(n) + "]";
     const Ran r = slurry::test::run_file(scene("silo.toml"),
                                          {"granular.outlet=[]", grid, "grid.hi=[0.1,0.1]", "granular.fill_hi=[0.04,0.08]",
-                                          "granular.eps0=0.0", "granular.coulomb_walls=[]", "time.t_end=0.3", "output.interval=0.0"},
+                                          "granular.eps0=0.0", "granular.coulomb_walls=[]", "time.t_end=0.3", "output.interval=0.0",
+                                          "granular.bulk_heating=" + bulk},
                                          out);
     REQUIRE(r.outcome.code == 0);
     std::ifstream in(out + "/granular.csv");
     std::string line;
     std::getline(in, line);
-    double E0 = -1, lo = 1e300, hi = -1e300, thermal_end = 0;
+    REQUIRE(line.find(",transport_loss,dissipated,floor_heat") != std::string::npos);
+    struct Books { double lo = 1e300, hi = -1e300, end = 0, lost = 0, thermal = 0, dissipated = 0; } k;
+    double E0 = -1;
     while (std::getline(in, line)) {
       std::stringstream ss(line);
       std::vector<double> v;
       std::string cell;
       while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+      REQUIRE(v.size() == 11);
       const double E = v[5] + v[6] + v[7];
       if (E0 < 0) E0 = E;
-      lo = std::min(lo, E);
-      hi = std::max(hi, E);
-      thermal_end = v[6];
+      const double B = (E - E0 + v[8] + v[9] - v[10]) / E0;
+      k.lo = std::min(k.lo, B);
+      k.hi = std::max(k.hi, B);
+      k.end = B;
+      k.lost = v[8] / E0;
+      k.thermal = v[6] / E0;
+      k.dissipated = v[9];
     }
-    MESSAGE("elastic collapse " << n << "^2: energy from " << (lo - E0) / E0 << " to " << (hi - E0) / E0 << " of its initial value");
-    CHECK((hi - E0) / E0 < (n == 32 ? 0.045 : 0.06));
-    CHECK((E0 - lo) / E0 < 0.06);
-    CHECK(thermal_end > 0.2 * E0);  // the fall's energy went into T (it cannot be dissipated)
+    MESSAGE("elastic collapse " << n << "^2, bulk heating " << bulk << ": books from " << k.lo << " to " << k.hi << ", at the end "
+                                << k.end << "; transport lost " << k.lost << " of the initial energy");
+    return k;
+  };
+  for (const int n : {32, 64}) {
+    CAPTURE(n);
+    const auto k = books("stress_work", n);
+    CHECK(k.hi < 0.005);
+    CHECK(k.lo > -0.12);
+    CHECK(k.lost > 0.05);           // the transport's loss is there to book (0.117 and 0.089)
+    CHECK(k.dissipated == 0.0);     // eps0 = 0
+    CHECK(k.thermal > 0.18);        // the fall's energy went into T (0.222 and 0.211; it cannot be dissipated)
   }
+  CHECK(books("cells", 64).end > 0.05);
 }
 
 TEST_CASE("granular.explicit_pressure_blows_up_near_close_packing_where_semi_implicit_survives") {

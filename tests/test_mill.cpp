@@ -386,9 +386,9 @@ TEST_CASE("mill.settled_beads_in_suspension_stay_at_rest") {
 }
 
 TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_energy") {
-  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1055 W). Masses to
+  // 2000 rpm for 0.2 s (ramped over 0.05 s): the power settles near 1 kW (1047 W). Masses to
   // round-off; the energy balance (shaft work = dissipation + the change of kinetic, potential
-  // and thermal energy) over the second half leaves 5.3 % unaccounted at this grid (the schemes'
+  // and thermal energy) over the second half leaves 5.5 % unaccounted at this grid (the schemes'
   // own losses and the partly empty cells' withheld heat, booked below: docs/mill.md has the
   // grid study). The issue's 1 % is not met; the check
   // bounds it and its sign (no energy made). (The lower bounds here pin measured values that
@@ -413,7 +413,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
   CHECK(P == test::near(1055.0).epsilon(0.1));
   // Over the whole run, the ramp included, the books lose energy to the schemes and never make
-  // it (4.2 % of the shaft's work; the candidate check, books_make_energy, would stop a run that
+  // it (4.4 % of the shaft's work; the candidate check, books_make_energy, would stop a run that
   // made more than a hundredth of the work plus the mill's kinetic energy scale).
   MESSAGE("whole run: energy balance residual " << r.results.at("energy_balance"));
   CHECK(r.results.at("energy_balance") > 0.02);
@@ -421,7 +421,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // The beads' work is booked as their step applied the rotor's force (GranularStepStats::
   // turning_work); a trapezoid of the state's tractions at the steps' ends (the power column,
   // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: it left
-  // 1.62 % of the balance open beyond the booked losses, against 0.37 % (below). Fails if the
+  // 1.62 % of the balance open beyond the booked losses, against 0.37 % (below; both with the bulk
+  // heating of before, 2026-12-25; now 1.26 % and 0.99 %). Fails if the
   // work is the trapezoid's.
   const double P_state = r.results.at("power_state_tractions_second_half");
   MESSAGE("power from the state's tractions " << P_state << " W, " << P_state / P - 1.0 << " above the booked");
@@ -437,7 +438,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(1.0 - P_lap / P_state < 0.05);
   // ... and settled there (core/window_rate.hpp): the closed mill's power swings slowly (peaks
   // about 0.1 s apart, +-5 %), which the window does not average out: its halves differ by
-  // -3.4 % (measured; its batch error, 0.7 %, is that swing seen as a trend, not noise). A power
+  // -2.8 % (measured; its batch error, 0.6 %, is that swing seen as a trend, not noise). A power
   // still settling drifts more: the fed mill with mill.fluctuation_damping, -8.3 % at this grid
   // and CFL 0.2 (docs/mill.md, grid study).
   const double drift = r.results.at("power_drift_second_half");
@@ -448,8 +449,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(res < 0.062);
   // What the schemes took there, each the kinetic energy its own sub-step changed (ledgers
   // verified on their own: tests/test_ns_phases.cpp, tests/test_granular_transport.cpp):
-  // measured 1.00 % in the fluid's transport, 0.54 % in the beads', 0.67 % in cells_from_faces,
-  // and 3.12 % open beyond them. A ledger of the wrong sign or of a whole step fails these.
+  // measured 1.00 % in the fluid's transport, 0.53 % in the beads', 0.65 % in cells_from_faces,
+  // and 3.34 % open beyond them. A ledger of the wrong sign or of a whole step fails these.
   const double lf = r.results.at("loss_transport_fluid_second_half"), lb = r.results.at("loss_transport_beads_second_half"),
                lc = r.results.at("loss_cells_from_faces_second_half"), beyond = r.results.at("energy_balance_beyond_scheme_losses_second_half");
   MESSAGE("the schemes' losses: fluid's transport " << lf << ", beads' transport " << lb << ", cells_from_faces " << lc
@@ -463,8 +464,9 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(beyond > 0.025);
   CHECK(beyond < 0.038);
   // ... and the heat the partly empty cells' fill scaling withheld (mill.partly_empty_heating):
-  // measured 2.75 %, which leaves 0.37 % open beyond all the booked losses: not separated (it
-  // rises as the step shrinks, 0.09 % at CFL 0.2, towards about 0.5 % as dt -> 0: docs/mill.md).
+  // measured 2.35 %, which leaves 0.99 % open beyond all the booked losses: not separated (with
+  // the bulk heating of the cells, as until 2026-12-25, 2.75 and 0.37 %: that heating made up a part
+  // of the loss; docs/mill.md).
   // The trapezoid of the state's tractions as the work, until 2026-12-24, left 1.62 % (it booked
   // 1.26 % more work), above the band.
   const double withheld = r.results.at("heat_withheld_second_half"), open_rest = r.results.at("energy_balance_beyond_booked_losses_second_half");
@@ -472,7 +474,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(withheld > 0.02);
   CHECK(withheld < 0.034);
   CHECK(open_rest > 0.001);
-  CHECK(open_rest < 0.008);
+  CHECK(open_rest < 0.014);
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
   REQUIRE(cells.outcome.code == 0);
@@ -482,7 +484,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(cells.results.at("energy_balance_second_half") < 0.23);
   // With the liquid damping the beads' fluctuations (mill.fluctuation_damping) about half the power
   // goes through the damping, booked with the drag from the temperature step's ledger: measured
-  // 764 W, residual 4.7 %, the drag's share (the damping's with it) 49 %. Unbooked, the residual
+  // 751 W, residual 4.7 %, the drag's share (the damping's with it) 49 %. Unbooked, the residual
   // would be some 35 %.
   const slurry::test::Ran damped =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.fluctuation_damping=true"}, "spin_damped");
@@ -495,8 +497,8 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(damped.results.at("dissipation_share_drag") > 0.4);
   CHECK(damped.results.at("dissipation_share_drag") < 0.6);
   // With the seed's heating in partly empty cells (mill.partly_empty_heating = "seed": not scaled
-  // by rho / rho_floor once more) the balance closes by 2.3 points more: measured 1079.1 W,
-  // residual 2.99 %, 0.79 % beyond the schemes' losses. The scaled heating leaves the share
+  // by rho / rho_floor once more) the balance closes by 1.9 points more: measured 1070.2 W,
+  // residual 3.58 %, 1.41 % beyond the schemes' losses. The scaled heating leaves the share
   // (1 - rho / rho_floor) of the dissipation in those cells out of the heat.
   const slurry::test::Ran seed =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.partly_empty_heating=seed"}, "spin_seed_heating");
@@ -507,14 +509,14 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(Ps > 1.015 * P);
   CHECK(Ps < 1.04 * P);
   CHECK(rs > 0.024);
-  CHECK(rs < 0.036);
+  CHECK(rs < 0.042);
   CHECK(res - rs > 0.015);
   CHECK(bs > 0.003);
-  CHECK(bs < 0.013);
+  CHECK(bs < 0.018);
   CHECK(seed.results.at("heat_withheld_second_half") == 0.0);
   // The angular momentum the rotor gives is what the housing takes and the phases keep, but for
-  // 1.27 % (measured; the same at CFL 0.2: the transport of w, not r w, does not conserve it; with
-  // the beads' torques from the state's tractions, as until 2026-12-24, 2.0 %). 7.8 % of the
+  // 1.20 % (measured; the same at CFL 0.2: the transport of w, not r w, does not conserve it; with
+  // the beads' torques from the state's tractions, as until 2026-12-24, 2.0 %). 7.6 % of the
   // shaft's work enters the beads through partly empty cells
   // beside the rotor (below rho_floor = mill.empty_fraction rho_cp: their momentum moves the
   // inertia rho_floor, their stresses and heating are scaled by rho / rho_floor).
@@ -524,14 +526,16 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(L < 0.018);
   CHECK(empty > 0.06);
   CHECK(empty < 0.095);
-  // With a lower floor, 0.02 rho_cp, the run fails in its ramp: the dilute beads heat and stream
-  // away and the energy books make energy from nothing (books_make_energy): exit 3 at
-  // t = 0.0240 s, the last good state kept. Until 2026-12-25 nothing caught it, and the run went
-  // on to a power of 1361 W over 0.1-0.2 s, quoted as the floor's effect (docs/mill.md, known
-  // limits). Fails if the check is not wired into the candidate step (the run then ends with 0).
-  const slurry::test::Ran low =
-      run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor");
-  MESSAGE("empty_fraction 0.02: exit " << low.outcome.code << " at t = " << low.outcome.t << " s: " << low.outcome.message);
+  // With a lower floor, 0.02 rho_cp, and the bulk heating of the cells (mill.bulk_heating =
+  // "cells", the scheme until 2026-12-25) the run fails in its ramp: the dilute beads heat more
+  // than their bulk stress took from their momentum and stream away, and the energy books make
+  // energy from nothing (books_make_energy): exit 3 at t = 0.0240 s, the last good state kept.
+  // Until 2026-12-25 nothing caught it, and the run went on to a power of 1361 W over 0.1-0.2 s,
+  // quoted as the floor's effect (docs/mill.md, known limits). Fails if the check is not wired
+  // into the candidate step (the run then ends with 0).
+  const slurry::test::Ran low = run_mill(
+      {"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.empty_fraction=0.02", "mill.bulk_heating=cells"}, "spin_low_floor");
+  MESSAGE("empty_fraction 0.02, the cells' bulk heating: exit " << low.outcome.code << " at t = " << low.outcome.t << " s: " << low.outcome.message);
   CHECK(low.outcome.code == 3);
   CHECK(low.outcome.message.find("the energy books made") != std::string::npos);
   CHECK(low.outcome.t > 0.023);  // (measured 0.0240 s)
@@ -551,6 +555,15 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(K == test::near(180.4).epsilon(0.01));
   CHECK(made > bound);
   CHECK(made < 1.1 * bound);
+  // With the heating of the bulk stress's own work (the default) the same floor runs through the
+  // ramp, and its books lose energy there instead of making it (the whole run to 0.06 s loses 1.75 %).
+  const slurry::test::Ran low_work =
+      run_mill({"mill.throughput=0", "time.t_end=0.06", "output.interval=0", "mill.empty_fraction=0.02"}, "spin_low_floor_work");
+  MESSAGE("empty_fraction 0.02, the bulk stress's work as heat: exit " << low_work.outcome.code << "; whole run's residual "
+                                                                        << low_work.results.at("energy_balance"));
+  REQUIRE(low_work.outcome.code == 0);
+  CHECK(low_work.results.at("energy_balance") > 0.0);
+  CHECK(low_work.results.at("energy_balance") < 0.1);
   CHECK(r.results.at("dissipation_share_granular") > 0.9);
   CHECK(r.results.at("dissipation_share_granular") < 0.96);
   CHECK(r.results.at("dissipation_share_drag") > 0.03);
@@ -774,15 +787,16 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
   // superficial form differs by eps^2, docs/mill.md).
   //
   // The drop depends on the step (docs/mill.md, known limits). The drag pair works with the beads'
-  // cell velocities, which in the resting bed move at up to 0.34 U (their faces rest). Measured,
+  // cell velocities, which in the resting bed move at up to 0.37 U (their faces rest). Measured,
   // the drop against the drag law's integral with the state's cell velocities and against it at
   // the beads' motion (faces, i.e. Ergun); the first agreement at short steps is not explained
   // either (with the cells set to their faces, below, it is 1.6 % off):
-  //   dt = 0.01 s (beta dt / rho_f = 31): 103.5 Pa; -7.0 % and -13.3 % (the cells alternate row by
-  //        row, up to 0.75 U: an error of the step, which vanishes as it shrinks; which splitting
-  //        makes it is not isolated);
-  //   dt = 0.0025 s: 121.7 Pa; -0.06 % and +1.9 %;  (0.005 s: 119.4 Pa, -0.4 % and 0.0 %;
-  //   0.00125 s: 122.1 Pa, +0.1 % and +2.2 %).
+  //   dt = 0.01 s (beta dt / rho_f = 31): 97.6 Pa; -7.5 % and -18.2 % (the cells alternate row by
+  //        row, up to 1.05 U: an error of the step, which vanishes as it shrinks; which splitting
+  //        makes it is not isolated; with the bulk heating of the cells, mill.bulk_heating =
+  //        "cells", as until 2026-12-25: 103.5 Pa, -7.0 % and -13.3 %, 0.75 U);
+  //   dt = 0.0025 s: 121.5 Pa; -0.15 % and +1.7 %  (with the heating of before: 121.7 Pa, -0.06 %
+  //   and +1.9 %; 0.005 s: 119.4 Pa, -0.4 % and 0.0 %; 0.00125 s: 122.1 Pa, +0.1 % and +2.2 %).
   // So the step's error vanishes with the step and leaves about +2 % against Ergun, not explained:
   // it is not the state's cell velocities (a build for the purpose that set them to their faces'
   // mean after each step left the drop at 121.4 Pa, +1.6 %, with the cells at 3e-4 U). Without
@@ -802,20 +816,20 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
   // fraction (measured to 2e-5; the fraction varies by 0.1 % over the rows).
   CHECK(fine.drag_faces == test::near(ergun_mean).epsilon(1e-3));
   CHECK(fine.v_face_max < 1e-3 * U);
-  // At the finer step the drop meets the integral with the cells (0.06 %) and is 1.9 % above the
-  // drag law at the beads' motion; their cell velocities are not their faces' (up to 0.34 U).
+  // At the finer step the drop meets the integral with the cells (0.15 %) and is 1.7 % above the
+  // drag law at the beads' motion; their cell velocities are not their faces' (up to 0.37 U).
   CHECK(fine.friction == test::near(fine.drag_cells).epsilon(5e-3));
   CHECK(fine.friction / fine.drag_faces - 1.0 > 0.005);
   CHECK(fine.friction / fine.drag_faces - 1.0 < 0.04);
   CHECK(fine.v_cell_max > 0.05 * U);
   CHECK(fine.v_cell_max < 0.5 * U);
-  // At the longer step its error: 7 % below the pair's integral. (The pins
+  // At the longer step its error: 7.5 % below the pair's integral, 18 % below Ergun. (The pins
   // are the measured values: a scheme that closes it must fail them and update docs/mill.md.)
   CHECK(coarse.friction / coarse.drag_cells - 1.0 < -0.04);
   CHECK(coarse.friction / coarse.drag_cells - 1.0 > -0.1);
-  CHECK(coarse.friction / coarse.drag_faces - 1.0 < -0.08);
-  CHECK(coarse.friction / coarse.drag_faces - 1.0 > -0.16);
-  CHECK(coarse.v_cell_max < U);  // (measured 0.75 U)
+  CHECK(coarse.friction / coarse.drag_faces - 1.0 < -0.12);
+  CHECK(coarse.friction / coarse.drag_faces - 1.0 > -0.22);
+  CHECK(coarse.v_cell_max < 1.3 * U);  // (measured 1.05 U)
 }
 
 #include <filesystem>
