@@ -231,7 +231,7 @@ class GranularModel final : public Model {
     // (the scene's fill, computed again) less what is here. The time series restarts.
     mass0_ = initial_mass();
     mass_out_ = mass0_ - mass();
-    transport_loss_ = dissipated_ = floor_heat_ = 0.0;
+    transport_loss_ = dissipated_ = floor_heat_ = heat_withheld_ = 0.0;
   }
 
   DtLimit stable_dt(double) override {
@@ -265,6 +265,7 @@ class GranularModel final : public Model {
     transport_loss_ -= st.transport_energy;
     dissipated_ += st.temperature.dissipated;
     floor_heat_ += st.temperature.floor_added;
+    heat_withheld_ += st.temperature.withheld;
     rho_max_seen_ = std::max(rho_max_seen_, st.rho_max);
     rho_min_seen_ = std::min(rho_min_seen_, st.rho_min);
     gs_->commit();
@@ -352,13 +353,15 @@ class GranularModel final : public Model {
   void write_files(const std::string& dir) override {
     std::ostringstream o;
     o.precision(10);
-    // The last three columns are summed since the series began (a restart begins it again): the
-    // kinetic energy the momentum's upwind transport lost (not heat: the scheme's own loss),
-    // the inelastic dissipation rho eps T, and the heat the temperature floor added [J] (2-D: per m).
-    o << "t,mass,mass_out,rho_max,T_mean,kinetic_energy,thermal_energy,potential_energy,transport_loss,dissipated,floor_heat\n";
+    // The last four columns are summed since the series began (a restart begins it again): the
+    // kinetic energy the momentum's upwind transport lost (not heat: the scheme's own loss), the
+    // inelastic dissipation rho eps T, the heat the temperature floor added, and the heat the
+    // partly empty cells' fill scaling withheld (TemperatureLedger::withheld) [J] (2-D: per m).
+    o << "t,mass,mass_out,rho_max,T_mean,kinetic_energy,thermal_energy,potential_energy,transport_loss,dissipated,floor_heat,"
+         "heat_withheld\n";
     for (const auto& s : series_)
       o << s.t << "," << s.mass << "," << s.mass_out << "," << s.rho_max << "," << s.T << "," << s.ke << "," << s.thermal << ","
-        << s.potential << "," << s.transport_loss << "," << s.dissipated << "," << s.floor_heat << "\n";
+        << s.potential << "," << s.transport_loss << "," << s.dissipated << "," << s.floor_heat << "," << s.heat_withheld << "\n";
     write_text_atomic(dir + "/granular.csv", o.str());
     // Profiles over y, averaged over x (and z): what the column test compares with its ODE.
     const Grid g = grid_;
@@ -404,7 +407,7 @@ class GranularModel final : public Model {
  private:
   struct Sample {
     double t, mass, mass_out, rho_max, T, ke, thermal, potential;  // energies [J] (2-D: per m)
-    double transport_loss, dissipated, floor_heat;                 // [J] (2-D: per m), since the series began
+    double transport_loss, dissipated, floor_heat, heat_withheld;  // [J] (2-D: per m), since the series began
   };
   struct Means {
     double rho, T, P, PK, tau, gamma, P_mid, rho_mid;  // means; the shear's over the middle half
@@ -439,7 +442,7 @@ class GranularModel final : public Model {
                                     for (int d = 0; d < g.dim; ++d) phi -= gr[std::size_t(d)] * g.centre(d, d == 0 ? i : d == 1 ? j : k);
                                     return Acc{V * r, V * r * T(i, j, k), 0.5 * V * r * s2, r, V * r * phi};
                                   });
-    return {t, a.m, mass_out_, a.rmax, a.m > 0 ? a.mT / a.m : 0.0, a.ke, 1.5 * a.mT, a.pe, transport_loss_, dissipated_, floor_heat_};
+    return {t, a.m, mass_out_, a.rmax, a.m > 0 ? a.mT / a.m : 0.0, a.ke, 1.5 * a.mT, a.pe, transport_loss_, dissipated_, floor_heat_, heat_withheld_};
   }
   // Volume means; the shear stress and rate of simple shear (tau_xy = eta du/dy, or on an
   // axisymmetric grid tau_r_theta = eta (dw/dr - w/r)) over the middle half between the walls.
@@ -520,7 +523,7 @@ class GranularModel final : public Model {
   int worst_iterations_ = 0;
   double t_next_ = 0, mass0_ = 0, mass_out_ = 0, rho_max_seen_ = 0, rho_min_seen_ = 1e300;
   std::vector<Sample> series_;
-  double transport_loss_ = 0, dissipated_ = 0, floor_heat_ = 0;  // [J] (Sample)
+  double transport_loss_ = 0, dissipated_ = 0, floor_heat_ = 0, heat_withheld_ = 0;  // [J] (Sample)
 };
 
 }  // namespace

@@ -42,7 +42,7 @@ Schema mill_schema() {
   s.real("mill.restitution", 0.9, "1", "normal restitution coefficient of the beads (kinetic-theory eta0, zeta0, lambda0, eps0)").range(0.0, 1.0);
   s.real("mill.T0", 1e-6, "m^2/s^2", "granular temperature of the settled beads at t = 0").positive();
   s.real("mill.T_floor", 1e-6, "m^2/s^2", "least granular temperature (caps the dense viscosities)").positive();
-  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1055 W at 0.05, 1109 W at 0.03 in the closed chamber at 25 x 100; at 0.02 and below the run fails in its ramp (docs/mill.md, known limits)").range(1e-6, 0.2);
+  s.real("mill.empty_fraction", 0.05, "1", "below empty_fraction * rho_cp a cell counts as partly empty of beads (docs/granular.md); the power depends on it: 1047 W at 0.05, 1095 W at 0.03, 1140 W at 0.02 in the closed chamber at 25 x 100 (docs/mill.md, known limits)").range(1e-6, 0.2);
   // The fluids.
   s.real("mill.suspension_density", 1700.0, "kg/m^3", "density of the TiO2 suspension").positive();
   s.real("mill.suspension_viscosity", 0.02, "Pa s", "dynamic viscosity of the suspension").positive();
@@ -113,8 +113,7 @@ Schema mill_schema() {
            "the beads' heating in partly empty cells (rho < mill.empty_fraction rho_cp, their viscosities scaled by rho / "
            "rho_floor): scaled by rho / rho_floor once more, as their inertia rho_floor takes that share of the stresses' work "
            "from the kinetic energy booked with rho (fill_scaled), or the seed's 2 eta kappa:kappa with those viscosities "
-           "(seed: 2.3 points less of the energy balance open in the closed chamber, 2.3 % more power, and a power that does "
-           "not converge with the grid; docs/mill.md)");
+           "(seed: 1.9 points less of the energy balance open in the closed chamber, 2.2 % more power; docs/mill.md)");
   s.choice("mill.bead_transport", "van_leer", {"upwind", "minmod", "van_leer"},
            "the reconstruction of the beads' momentum on the faces that carry it: upwind (first order), or minmod or "
            "van_leer (second order, limited), which take less kinetic energy where the velocity varies (the disks' rims: the "

@@ -753,15 +753,17 @@ void GranularStepper::pressure_correction(double dt) {
     });
   }
   if (!correction_heats()) return;
-  // The bulk stress's share of dP is (zeta + eta) / (rho dt) of c^2's (the linearised equation
-  // above, the cap a <= acap taken as stiffening both shares alike): its work on the corrected
-  // faces, -dP_bulk div U, less the eta (div U)^2 that 2 eta kappa:kappa heats (BulkHeating).
+  // The bulk stress's share of dP is (zeta + eta) / (rho dt) of the stiffness the solve used
+  // (where the cap a <= acap stiffened a cell it stood for a larger dP/drho: the bulk part keeps
+  // its size): its work on the corrected faces, -dP_bulk div U, less the eta (div U)^2 that
+  // 2 eta kappa:kappa heats (BulkHeating).
   const ConstView Ux = cv(faces_next_[0]), Uy = cv(faces_next_[1]), Uz = g.dim == 3 ? cv(faces_next_[2]) : ConstView{};
   const View q = vw(field("bulk_heat"));
+  const double ce_capped = 1.0 / (acap * dt * dt);
   parallel_for("granular_bulk_heat", cell_box(g.n), [=](int i, int j, int k) {
     const double rc = std::max(rho(i, j, k), floor), bulk = (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
     const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / g.cell_volume(i, j, k);
-    q(i, j, k) = bulk_stress_work(dP(i, j, k), div, c2(i, j, k), bulk, eta(i, j, k));
+    q(i, j, k) = bulk_stress_work(dP(i, j, k), div, std::max(c2(i, j, k) + bulk, ce_capped), bulk, eta(i, j, k));
   });
 }
 
@@ -1056,15 +1058,22 @@ void GranularStepper::temperature(double dt) {
   const ConstView Tn = out;
   const Extreme lo = parallel_reduce("granular_T_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
                                      [=](int i, int j, int k) { return Extreme{Tn(i, j, k), i, j, k}; });
-  const double Tmax = parallel_reduce("granular_T_max", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
-                                      [=](int i, int j, int k) { return T(i, j, k); });
+  // The positivity is judged on the fluctuation energy rho T': the solve's tolerance is on the
+  // balance of rho T, so in a cell that beads are just entering (rho a millionth of the floor,
+  // its coefficients as small) T' is that much less accurate, and a T' of -5e-6 m^2/s^2 there is
+  // round-off of no energy (the floor then raises it, booked), not a failure.
+  const Extreme lo_energy = parallel_reduce("granular_rhoT_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
+                                            [=](int i, int j, int k) { return Extreme{rho(i, j, k) * Tn(i, j, k), i, j, k}; });
+  const double rhoT_max = parallel_reduce("granular_rhoT_max", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
+                                          [=](int i, int j, int k) { return rho(i, j, k) * T(i, j, k); });
   stats_.T_min = lo.v;
   // The implicit step is positive up to the solver's tolerance; anything below that is a failure.
-  if (!(lo.v >= -1e-6 * Tmax)) {
+  if (!(lo_energy.v >= -1e-6 * rhoT_max)) {
     char buf[320];
-    const double eps = granular::transport(m, rho(lo.i, lo.j, lo.k), T(lo.i, lo.j, lo.k)).eps;
-    std::snprintf(buf, sizeof buf, "granular temperature negative: T = %.6g m^2/s^2 at %s, where eps dt = %.3g%s", lo.v,
-                  cell_text(g, {lo.i, lo.j, lo.k}).c_str(), eps * dt,
+    const int ci = lo_energy.i, cj = lo_energy.j, ck = lo_energy.k;
+    const double eps = granular::transport(m, rho(ci, cj, ck), T(ci, cj, ck)).eps;
+    std::snprintf(buf, sizeof buf, "granular temperature negative: T = %.6g m^2/s^2 (rho = %.4g kg/m^3) at %s, where eps dt = %.3g%s",
+                  Tn(ci, cj, ck), rho(ci, cj, ck), cell_text(g, {ci, cj, ck}).c_str(), eps * dt,
                   implicit ? "" : " (explicit dissipation needs eps dt < 1; the implicit dissipation does not)");
     problem_ = buf;
     return;

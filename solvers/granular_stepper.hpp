@@ -93,7 +93,7 @@ enum class GranularHeating { cell_strain, momentum_faces };
 // inertia rho_floor, so its kinetic energy booked with rho changes by rho / rho_floor of the
 // stresses' work, and the heat follows that), or the seed's 2/3 (2 eta kappa:kappa + ...) with
 // those viscosities (seed: the heat is what the momentum's operator dissipates). In the mill's
-// closed chamber fill_scaled leaves 2.1 points more of the energy balance open (docs/mill.md).
+// closed chamber fill_scaled leaves 1.9 points more of the energy balance open (docs/mill.md).
 enum class PartlyEmptyHeating { fill_scaled, seed };
 // The bulk viscous heating zeta (div v)^2 with the semi-implicit pressure. The correction applies
 // the bulk stress (zeta + eta) div v through its linearised mass balance, div v = -d(rho) / (rho dt)
@@ -104,18 +104,21 @@ enum class PartlyEmptyHeating { fill_scaled, seed };
 // scheme until 2026-12-25) heated more than the stress took, T and zeta ~ sqrt(T) rose, and the loop
 // made energy from nothing (the mill at h = 0.5 mm, docs/mill.md). stress_work heats the beads by
 // that work less the eta (div U)^2 that 2 eta kappa:kappa already holds (zeta (div U)^2 where rho is
-// uniform); a cell where that makes the heating negative (the advective part accelerated the flow)
-// pays the difference from its T as a Patankar rate, booked with the expansion.
+// uniform); a cell whose heating that makes negative (the advective part accelerated the flow; or
+// the face heating's correction, which the clip at 0 dropped before) pays the difference from its
+// T as a Patankar rate, booked with the expansion (a rate cannot take more than the cell's
+// 3/2 rho T in a step: the rest would be energy from nothing, unbooked).
 // (The explicit pressure lags the bulk stress and heats by cell_divergence.)
 enum class BulkHeating { stress_work, cell_divergence };
 
-// stress_work's bulk heating [W/m^3] of one cell: the share bulk / (c2 + bulk) of the correction
-// dP [Pa] (bulk = (zeta + eta) / (max(rho, rho_floor) dt) [m^2/s^2], c2 = dP/drho) times -div U
-// [1/s] of the corrected faces, less eta (div U)^2 (eta [Pa s]). With dP = -(c2 + bulk) dt
-// div(rho_up U) it is (zeta + eta) div U div(rho_up U) / rho - eta (div U)^2: zeta (div U)^2 where
-// div(rho_up U) = rho div U.
-inline double bulk_stress_work(double dP, double div, double c2, double bulk, double eta) noexcept {
-  const double ce = c2 + bulk;
+// stress_work's bulk heating [W/m^3] of one cell: the share bulk / ce of the correction dP [Pa]
+// times -div U [1/s] of the corrected faces, less eta (div U)^2 (eta [Pa s]). bulk = (zeta + eta)
+// / (max(rho, rho_floor) dt) [m^2/s^2] and ce [m^2/s^2] the stiffness the solve used, dP/drho +
+// bulk or more where the solve's cap stiffened the cell (the cap stands for a larger dP/drho, so
+// the bulk part keeps its own size). With dP = -ce dt div(rho_up U) it is (zeta + eta) div U
+// div(rho_up U) / max(rho, rho_floor) - eta (div U)^2: zeta (div U)^2 where div(rho_up U) = rho
+// div U and rho >= rho_floor.
+inline double bulk_stress_work(double dP, double div, double ce, double bulk, double eta) noexcept {
   return (ce > 0.0 ? -dP * div * bulk / ce : 0.0) - eta * div * div;
 }
 

@@ -247,19 +247,23 @@ TEST_CASE("granular.mass_is_conserved_to_round_off_in_a_closed_box") {
   CHECK(r.results.at("rho_max_over_rho_cp") < 1.0);
 }
 
-TEST_CASE("granular.elastic_collapse_makes_no_energy_beyond_its_transport_loss_at_two_grids") {
+TEST_CASE("granular.elastic_collapse_makes_no_energy_beyond_its_booked_losses_at_two_grids") {
   // eps0 = 0, no Coulomb walls: kinetic + thermal (3/2 rho T) + potential energy is conserved by
-  // the equations. The scheme's upwind momentum transport loses kinetic energy it does not heat
-  // (granular.csv books it, transport_loss: 11.7 % and 8.9 % of the initial energy here); what the
-  // books then hold, B = E - E0 + transport_loss (+ dissipated - floor_heat, both 0 here), may fall
-  // (the impact's other scheme losses) but must not rise: measured -7.7 % ... 0 at 32^2 and
-  // -9.7 % ... 0 at 64^2 (bounded at +0.5 % and -12 %). With the bulk heating taken as zeta (div v)^2
-  // of the cell (granular.bulk_heating = "cells", the scheme until 2026-12-25) the beads heat more
-  // than the pressure correction's bulk stress took (here that stress, through the advective part
-  // of its linearised mass balance, even gave the flow energy: -0.022 J against the cells'
-  // 0.147 J of zeta (div v)^2 heat at 32^2): B ends at +8.1 % and +11.9 % (asserted above +5 % at
-  // 64^2), energy from nothing. A sign error in the compression heating, the expansion sink or the
+  // the equations. granular.csv books what the scheme takes without heating it: the upwind
+  // momentum transport's kinetic energy (transport_loss, 11.7 % and 8.9 % of the initial energy
+  // here) and the heat the partly empty cells' fill scaling withholds (heat_withheld, 4.4 % and
+  // 6.0 %). The books, B = E - E0 + transport_loss + heat_withheld (+ dissipated - floor_heat, both
+  // 0 here), may fall (the impact's other losses) and must not rise above their lowest by much:
+  // measured at 32^2 and 64^2, B between -4.6 % and 0, a rise above its running minimum of 2.2 %
+  // and 0.99 % (3.0 % at 24^2, 1.4 % at 48^2: it falls with the grid; bounded at 3 %, falling).
+  // With the bulk heating taken as zeta (div v)^2 of the cell (granular.bulk_heating = "cells", the
+  // scheme until 2026-12-25) the beads heat more than the pressure correction's bulk stress took
+  // (here that stress, through the advective part of its linearised mass balance, even gave the
+  // flow energy): B rises by 24 % and 37 % (asserted above 20 % at 64^2), growing with the grid,
+  // energy from nothing, which kinetic + thermal + potential energy alone had hidden behind the
+  // losses (-5 % ... +5 %). A sign error in the compression heating, the expansion sink or the
   // viscous heating moves it far more.
+  struct Books { double lo = 0, hi = -1e300, rise = 0, lost = 0, withheld = 0, thermal = 0, dissipated = 0; };
   auto books = [](const std::string& bulk, int n) {
     const std::string out = slurry::test::scratch_dir("granular_energy_" + bulk + "_" + std::to_string(n)).string();
     const std::string grid = "grid.n=[" + std::to_string(n) + "," + std::to_string(n) + "]";
@@ -272,39 +276,42 @@ TEST_CASE("granular.elastic_collapse_makes_no_energy_beyond_its_transport_loss_a
     std::ifstream in(out + "/granular.csv");
     std::string line;
     std::getline(in, line);
-    REQUIRE(line.find(",transport_loss,dissipated,floor_heat") != std::string::npos);
-    struct Books { double lo = 1e300, hi = -1e300, end = 0, lost = 0, thermal = 0, dissipated = 0; } k;
+    REQUIRE(line.find(",transport_loss,dissipated,floor_heat,heat_withheld") != std::string::npos);
+    Books k;
     double E0 = -1;
     while (std::getline(in, line)) {
       std::stringstream ss(line);
       std::vector<double> v;
       std::string cell;
       while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
-      REQUIRE(v.size() == 11);
+      REQUIRE(v.size() == 12);
       const double E = v[5] + v[6] + v[7];
       if (E0 < 0) E0 = E;
-      const double B = (E - E0 + v[8] + v[9] - v[10]) / E0;
+      const double B = (E - E0 + v[8] + v[9] - v[10] + v[11]) / E0;
+      k.rise = std::max(k.rise, B - k.lo);  // above the lowest the books have been (the mill's check)
       k.lo = std::min(k.lo, B);
       k.hi = std::max(k.hi, B);
-      k.end = B;
       k.lost = v[8] / E0;
+      k.withheld = v[11] / E0;
       k.thermal = v[6] / E0;
       k.dissipated = v[9];
     }
-    MESSAGE("elastic collapse " << n << "^2, bulk heating " << bulk << ": books from " << k.lo << " to " << k.hi << ", at the end "
-                                << k.end << "; transport lost " << k.lost << " of the initial energy");
+    MESSAGE("elastic collapse " << n << "^2, bulk heating " << bulk << ": books from " << k.lo << " to " << k.hi << ", risen by "
+                                << k.rise << " above their lowest; transport lost " << k.lost << ", heat withheld " << k.withheld);
     return k;
   };
-  for (const int n : {32, 64}) {
-    CAPTURE(n);
-    const auto k = books("stress_work", n);
+  const Books coarse = books("stress_work", 32), fine = books("stress_work", 64);
+  for (const Books& k : {coarse, fine}) {
     CHECK(k.hi < 0.005);
-    CHECK(k.lo > -0.12);
-    CHECK(k.lost > 0.05);           // the transport's loss is there to book (0.117 and 0.089)
-    CHECK(k.dissipated == 0.0);     // eps0 = 0
-    CHECK(k.thermal > 0.18);        // the fall's energy went into T (0.222 and 0.211; it cannot be dissipated)
+    CHECK(k.lo > -0.07);
+    CHECK(k.rise < 0.03);
+    CHECK(k.lost > 0.05);         // the transport's loss is there to book (0.117 and 0.089)
+    CHECK(k.withheld > 0.02);     // and the fill scaling's (0.044 and 0.060)
+    CHECK(k.dissipated == 0.0);   // eps0 = 0
+    CHECK(k.thermal > 0.18);      // the fall's energy went into T (0.222 and 0.211; it cannot be dissipated)
   }
-  CHECK(books("cells", 64).end > 0.05);
+  CHECK(fine.rise < 0.7 * coarse.rise);  // the rise is the grid's (0.99 against 2.2 %)
+  CHECK(books("cells", 64).rise > 0.2);
 }
 
 TEST_CASE("granular.explicit_pressure_blows_up_near_close_packing_where_semi_implicit_survives") {

@@ -411,7 +411,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   MESSAGE("2000 rpm: power " << P << " W, torque " << r.results.at("torque") << " N m; energy balance residual " << res
                              << "; dissipation shares: granular " << r.results.at("dissipation_share_granular") << ", viscous "
                              << r.results.at("dissipation_share_fluid") << ", drag " << r.results.at("dissipation_share_drag"));
-  CHECK(P == test::near(1055.0).epsilon(0.1));
+  CHECK(P == test::near(1047.2).epsilon(0.004));  // (1054.7 W with the bulk heating of the cells, until 2026-12-25)
   // Over the whole run, the ramp included, the books lose energy to the schemes and never make
   // it (4.4 % of the shaft's work; the candidate check, books_make_energy, would stop a run that
   // made more than a hundredth of the work plus the mill's kinetic energy scale).
@@ -420,10 +420,10 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(r.results.at("energy_balance") < 0.07);
   // The beads' work is booked as their step applied the rotor's force (GranularStepStats::
   // turning_work); a trapezoid of the state's tractions at the steps' ends (the power column,
-  // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: it left
-  // 1.62 % of the balance open beyond the booked losses, against 0.37 % (below; both with the bulk
-  // heating of before, 2026-12-25; now 1.26 % and 0.99 %). Fails if the
-  // work is the trapezoid's.
+  // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: with the
+  // bulk heating of the cells (until 2026-12-25) it left 1.62 % of the balance open beyond the
+  // booked losses, against 0.37 % (now about 2.25 % against 0.99 %, below). Fails if the work is
+  // the trapezoid's.
   const double P_state = r.results.at("power_state_tractions_second_half");
   MESSAGE("power from the state's tractions " << P_state << " W, " << P_state / P - 1.0 << " above the booked");
   CHECK(P_state / P - 1.0 > 0.006);
@@ -467,13 +467,13 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // measured 2.35 %, which leaves 0.99 % open beyond all the booked losses: not separated (with
   // the bulk heating of the cells, as until 2026-12-25, 2.75 and 0.37 %: that heating made up a part
   // of the loss; docs/mill.md).
-  // The trapezoid of the state's tractions as the work, until 2026-12-24, left 1.62 % (it booked
-  // 1.26 % more work), above the band.
+  // The trapezoid of the state's tractions as the work, until 2026-12-24, books 1.26 % more work
+  // (above): it would leave about 2.25 %, above the band. The bands exclude the old heating's.
   const double withheld = r.results.at("heat_withheld_second_half"), open_rest = r.results.at("energy_balance_beyond_booked_losses_second_half");
   MESSAGE("heat withheld from partly empty cells " << withheld << "; open beyond all booked losses " << open_rest);
   CHECK(withheld > 0.02);
-  CHECK(withheld < 0.034);
-  CHECK(open_rest > 0.001);
+  CHECK(withheld < 0.026);
+  CHECK(open_rest > 0.006);
   CHECK(open_rest < 0.014);
   const slurry::test::Ran cells =
       run_mill({"mill.throughput=0", "time.t_end=0.2", "output.interval=0", "mill.granular_heating=cells"}, "spin_cells");
@@ -511,7 +511,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(rs > 0.024);
   CHECK(rs < 0.042);
   CHECK(res - rs > 0.015);
-  CHECK(bs > 0.003);
+  CHECK(bs > 0.011);  // (0.79 % with the bulk heating of the cells, until 2026-12-25)
   CHECK(bs < 0.018);
   CHECK(seed.results.at("heat_withheld_second_half") == 0.0);
   // The angular momentum the rotor gives is what the housing takes and the phases keep, but for
@@ -827,7 +827,7 @@ TEST_CASE("mill.liquid_through_a_bead_bed_loses_the_drag_laws_pressure_drop") {
   // are the measured values: a scheme that closes it must fail them and update docs/mill.md.)
   CHECK(coarse.friction / coarse.drag_cells - 1.0 < -0.04);
   CHECK(coarse.friction / coarse.drag_cells - 1.0 > -0.1);
-  CHECK(coarse.friction / coarse.drag_faces - 1.0 < -0.12);
+  CHECK(coarse.friction / coarse.drag_faces - 1.0 < -0.16);
   CHECK(coarse.friction / coarse.drag_faces - 1.0 > -0.22);
   CHECK(coarse.v_cell_max < 1.3 * U);  // (measured 1.05 U)
 }

@@ -288,23 +288,26 @@ TEST_CASE("granular.temperature_ledger_books_the_heat_the_fill_scaling_withholds
 
 TEST_CASE("granular.bulk_stress_work_is_zeta_div2_at_uniform_density_and_the_corrections_work_across_a_gradient") {
   // One cell, zeta = 3 and eta = 2 Pa s, rho = 1000 kg/m^3, dt = 1e-4 s, c^2 = 50 m^2/s^2: the
-  // bulk share (zeta + eta) / (rho dt) = 50 m^2/s^2 of c^2 + bulk = 100. The correction's dP is
-  // -(c^2 + bulk) dt div(rho_up U) (the linearised mass balance), its bulk share's work on the
-  // faces -dP_bulk div U, less the eta (div U)^2 that 2 eta kappa:kappa holds.
+  // bulk share (zeta + eta) / (rho dt) = 50 m^2/s^2 of the stiffness ce = c^2 + bulk = 100. The
+  // correction's dP is -ce dt div(rho_up U) (the linearised mass balance), its bulk share's work on
+  // the faces -dP_bulk div U, less the eta (div U)^2 that 2 eta kappa:kappa holds.
   const double zeta = 3.0, eta = 2.0, rho = 1000.0, dt = 1e-4, c2 = 50.0, bulk = (zeta + eta) / (rho * dt), div = 0.7;
-  auto dP_of = [&](double div_flux) { return -(c2 + bulk) * dt * div_flux; };
+  const double ce = c2 + bulk;
+  auto dP_of = [&](double stiffness, double div_flux) { return -stiffness * dt * div_flux; };
   // Uniform density: div(rho_up U) = rho div U, and the work is the seed's zeta (div v)^2.
-  CHECK(bulk_stress_work(dP_of(rho * div), div, c2, bulk, eta) == test::near(zeta * div * div).epsilon(1e-12));
+  CHECK(bulk_stress_work(dP_of(ce, rho * div), div, ce, bulk, eta) == test::near(zeta * div * div).epsilon(1e-12));
   // The density falling along the flow (U.grad(rho) = -400 kg/(m^3 s)): the stress did far less
   // work than zeta (div v)^2 (0.07 against 1.47 W/m^3), which the cells' heating would have booked.
   const double falling = rho * div - 400.0;
-  CHECK(bulk_stress_work(dP_of(falling), div, c2, bulk, eta) == test::near((zeta + eta) * div * falling / rho - eta * div * div).epsilon(1e-12));
-  CHECK(bulk_stress_work(dP_of(falling), div, c2, bulk, eta) == test::near(0.07).epsilon(1e-9));
+  CHECK(bulk_stress_work(dP_of(ce, falling), div, ce, bulk, eta) ==
+        test::near((zeta + eta) * div * falling / rho - eta * div * div).epsilon(1e-12));
+  CHECK(bulk_stress_work(dP_of(ce, falling), div, ce, bulk, eta) == test::near(0.07).epsilon(1e-9));
   // Steeper, the mass flux converging where the faces diverge: the stress gave the flow energy,
   // a negative heating (the temperature step takes it from T as a rate).
-  CHECK(bulk_stress_work(dP_of(-100.0), div, c2, bulk, eta) < 0.0);
-  // The share: with c^2 three times the bulk part only a quarter of dP is the bulk stress's.
-  CHECK(bulk_stress_work(-8.0, 1.0, 3.0 * bulk, bulk, 0.0) == test::near(2.0).epsilon(1e-12));
+  CHECK(bulk_stress_work(dP_of(ce, -100.0), div, ce, bulk, eta) < 0.0);
+  // A cell the solve's cap stiffened (ce 40 times c^2 + bulk): dP is 40 times larger, but the
+  // bulk stress keeps its size, and so does its work (the cap stands for a larger dP/drho).
+  CHECK(bulk_stress_work(dP_of(40.0 * ce, rho * div), div, 40.0 * ce, bulk, eta) == test::near(zeta * div * div).epsilon(1e-12));
   // No stiffness at all (an empty cell): nothing but -eta (div U)^2, no division by 0.
   CHECK(bulk_stress_work(-1.0, div, 0.0, 0.0, eta) == test::near(-eta * div * div).epsilon(1e-12));
 }
