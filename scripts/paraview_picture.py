@@ -1,6 +1,6 @@
 """Renders the last step of a slurry run with ParaView, as a user would see it on opening
 slurry.xmf: ParaView's default camera (looking down -z), which shows the x-y plane face-on.
-  xvfb-run -a pvbatch scripts/paraview_picture.py results/advect docs/paraview_advect.png [ARRAY]
+  xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" pvbatch scripts/paraview_picture.py results/advect docs/paraview_advect.png [ARRAY]
 ARRAY is a cell array's name as ParaView shows it ("c [1]"); the first one by default.
 """
 import os

@@ -21,17 +21,25 @@ for run in $XDMF_RUNS; do
 done
 
 # The picture: face-on by default, so the field fills a rectangle of the domain's aspect
-# (2 m x 1.6 m); seen edge-on it would be a line. xvfb-run -a can hand pvbatch a display its Xvfb
-# does not serve yet ("bad X server connection", pvbatch aborts: seen once in a CI dry run on
-# 2026-12-25, the same test passing before and after): such a start is tried once more, any other
-# failure is the test's. (expect sends this function's stderr to $WORK/err.)
+# (2 m x 1.6 m); seen edge-on it would be a line. pvbatch aborted now and then with "bad X server
+# connection" under xvfb-run -a (CI dry runs on 2026-12-25: once on a quiet machine, twice in a
+# row and once more in four tries on one whose cores ran mill runs besides): Xvfb resets when its
+# last client disconnects, and drops a client that connected meanwhile (pvbatch probes the display
+# and then opens its window), so it runs with -noreset (as pyvista's CI found, pyvista#9188). Such
+# a start is still tried again, up to three more times with growing pauses; any other failure is
+# the test's. (expect sends this function's stderr to $WORK/err; each retry says so there and on
+# the test's output.)
 render_picture() {
-  xvfb-run -a pvbatch "$@" && return 0
-  local code=$?
-  grep -q 'bad X server connection' "$WORK/err" || return $code
-  echo "retrying: the X server was not ready" >&2
-  sleep 2
-  xvfb-run -a pvbatch "$@"
+  local attempt code from
+  for attempt in 1 2 3 4; do
+    from=$(($(stat -c %s "$WORK/err") + 1))  # this attempt's messages start there
+    xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" pvbatch "$@" && return 0
+    code=$?
+    tail -c +$from "$WORK/err" | grep -q 'bad X server connection' || return $code
+    [ $attempt = 4 ] && return $code
+    echo "retrying ($attempt): the X server was not ready" | tee -a "$WORK/retries" >&2
+    sleep $((2 * attempt))
+  done
 }
 expect 0 "pvbatch renders the 2-D run" -- render_picture "$SRC/scripts/paraview_picture.py" \
   "$WORK/cartesian2" "$WORK/cartesian2.png"
@@ -48,4 +56,5 @@ print(f"domain drawn {w} x {h} px, aspect {w / h:.3f}")
 assert abs(w / h - 2.0 / 1.6) < 0.05 and w > 200, (w, h)
 ' "$WORK/cartesian2.png"
 cat "$WORK/out"
+[ -f "$WORK/retries" ] && cat "$WORK/retries"
 finish
