@@ -422,7 +422,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   // turning_work); a trapezoid of the state's tractions at the steps' ends (the power column,
   // the booking until 2026-12-24) gives 1.26 % more here, the time step's error in it: with the
   // bulk heating of the cells (until 2026-12-25) it left 1.62 % of the balance open beyond the
-  // booked losses, against 0.37 % (now about 2.25 % against 0.99 %, below). Fails if the work is
+  // booked losses, against 0.38 % (now about 2.25 % against 0.99 %, below). Fails if the work is
   // the trapezoid's.
   const double P_state = r.results.at("power_state_tractions_second_half");
   MESSAGE("power from the state's tractions " << P_state << " W, " << P_state / P - 1.0 << " above the booked");
@@ -465,7 +465,7 @@ TEST_CASE("mill.closed_mill_conserves_beads_suspension_and_air_and_balances_its_
   CHECK(beyond < 0.038);
   // ... and the heat the partly empty cells' fill scaling withheld (mill.partly_empty_heating):
   // measured 2.35 %, which leaves 0.99 % open beyond all the booked losses: not separated (with
-  // the bulk heating of the cells, as until 2026-12-25, 2.75 and 0.37 %: that heating made up a part
+  // the bulk heating of the cells, as until 2026-12-25, 2.73 and 0.38 %: that heating made up a part
   // of the loss; docs/mill.md).
   // The trapezoid of the state's tractions as the work, until 2026-12-24, books 1.26 % more work
   // (above): it would leave about 2.25 %, above the band. The bands exclude the old heating's.
