@@ -1056,16 +1056,25 @@ void GranularStepper::temperature(double dt) {
   sv.set(*sv.temperature, open_cells());
   track(sv.temperature->solve(out, f));
   const ConstView Tn = out;
-  const Extreme lo = parallel_reduce("granular_T_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
-                                     [=](int i, int j, int k) { return Extreme{Tn(i, j, k), i, j, k}; });
   // The positivity is judged on the fluctuation energy rho T': the solve's tolerance is on the
   // balance of rho T, so in a cell that beads are just entering (rho a millionth of the floor,
   // its coefficients as small) T' is that much less accurate, and a T' of -5e-6 m^2/s^2 there is
-  // round-off of no energy (the floor then raises it, booked), not a failure.
-  const Extreme lo_energy = parallel_reduce("granular_rhoT_min", cell_box(g.n), Extreme{1e300, 0, 0, 0}, lower,
-                                            [=](int i, int j, int k) { return Extreme{rho(i, j, k) * Tn(i, j, k), i, j, k}; });
-  const double rhoT_max = parallel_reduce("granular_rhoT_max", cell_box(g.n), 0.0, [](double x, double y) { return std::max(x, y); },
-                                          [=](int i, int j, int k) { return rho(i, j, k) * T(i, j, k); });
+  // round-off of no energy (the floor then raises it, booked), not a failure. One pass: the least
+  // T' (the step's statistic), the least rho T' and the largest rho T^n.
+  struct Bounds {
+    Extreme T, rhoT;
+    double rhoT_max;
+  };
+  const Extreme none{1e300, 0, 0, 0};
+  const Bounds b = parallel_reduce(
+      "granular_T_bounds", cell_box(g.n), Bounds{none, none, 0.0},
+      [](Bounds x, const Bounds& y) { return Bounds{lower(x.T, y.T), lower(x.rhoT, y.rhoT), std::max(x.rhoT_max, y.rhoT_max)}; },
+      [=](int i, int j, int k) {
+        const double t1 = Tn(i, j, k), r = rho(i, j, k);
+        return Bounds{Extreme{t1, i, j, k}, Extreme{r * t1, i, j, k}, r * T(i, j, k)};
+      });
+  const Extreme lo = b.T, lo_energy = b.rhoT;
+  const double rhoT_max = b.rhoT_max;
   stats_.T_min = lo.v;
   // The implicit step is positive up to the solver's tolerance; anything below that is a failure.
   if (!(lo_energy.v >= -1e-6 * rhoT_max)) {
