@@ -717,9 +717,12 @@ void GranularStepper::pressure_correction(double dt) {
   // 100 x 200 silo instead of 18-174 (nearly empty cells at 1 / (c^2 dt^2) ~ 1e7 / h^2 made
   // the coarse levels see the bed's free surface as a Dirichlet wall).
   const double acap = 100.0 * inv_h2;
+  // The bulk stress's share of the stiffness dP/drho the correction uses [m^2/s^2]; the rest is c^2.
+  const auto bulk_share = [=](int i, int j, int k) {
+    return (zeta(i, j, k) + eta(i, j, k)) / (std::max(rho(i, j, k), floor) * dt);
+  };
   parallel_for("granular_pressure_rhs", cell_box(g.n), [=](int i, int j, int k) {
-    const double rc = std::max(rho(i, j, k), floor);
-    const double ce = c2(i, j, k) + (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
+    const double ce = c2(i, j, k) + bulk_share(i, j, k);
     a(i, j, k) = std::min(1.0 / (ce * dt * dt), acap);
     // An outlet face: dP = 0 outside, half a cell away (b = rho_up / rho_f = 1 there).
     if (j == 0 && i >= olo && i < ohi) a(i, j, k) += 2.0 * g.face_area(1, i, 0, k) / (g.h[1] * g.cell_volume(i, j, k));
@@ -761,7 +764,7 @@ void GranularStepper::pressure_correction(double dt) {
   const View q = vw(field("bulk_heat"));
   const double ce_capped = 1.0 / (acap * dt * dt);
   parallel_for("granular_bulk_heat", cell_box(g.n), [=](int i, int j, int k) {
-    const double rc = std::max(rho(i, j, k), floor), bulk = (zeta(i, j, k) + eta(i, j, k)) / (rc * dt);
+    const double bulk = bulk_share(i, j, k);
     const double div = net_outflow(g, Ux, Uy, Uz, i, j, k) / g.cell_volume(i, j, k);
     q(i, j, k) = bulk_stress_work(dP(i, j, k), div, std::max(c2(i, j, k) + bulk, ce_capped), bulk, eta(i, j, k));
   });
@@ -1060,22 +1063,20 @@ void GranularStepper::temperature(double dt) {
   // balance of rho T, so in a cell that beads are just entering (rho a millionth of the floor,
   // its coefficients as small) T' is that much less accurate, and a T' of -5e-6 m^2/s^2 there is
   // round-off of no energy (the floor then raises it, booked), not a failure. One pass: the least
-  // T' (the step's statistic), the least rho T' and the largest rho T^n.
+  // rho T' and the largest rho T^n.
   struct Bounds {
-    Extreme T, rhoT;
+    Extreme rhoT;
     double rhoT_max;
   };
-  const Extreme none{1e300, 0, 0, 0};
   const Bounds b = parallel_reduce(
-      "granular_T_bounds", cell_box(g.n), Bounds{none, none, 0.0},
-      [](Bounds x, const Bounds& y) { return Bounds{lower(x.T, y.T), lower(x.rhoT, y.rhoT), std::max(x.rhoT_max, y.rhoT_max)}; },
+      "granular_T_bounds", cell_box(g.n), Bounds{Extreme{1e300, 0, 0, 0}, 0.0},
+      [](Bounds x, const Bounds& y) { return Bounds{lower(x.rhoT, y.rhoT), std::max(x.rhoT_max, y.rhoT_max)}; },
       [=](int i, int j, int k) {
-        const double t1 = Tn(i, j, k), r = rho(i, j, k);
-        return Bounds{Extreme{t1, i, j, k}, Extreme{r * t1, i, j, k}, r * T(i, j, k)};
+        const double r = rho(i, j, k);
+        return Bounds{Extreme{r * Tn(i, j, k), i, j, k}, r * T(i, j, k)};
       });
-  const Extreme lo = b.T, lo_energy = b.rhoT;
+  const Extreme lo_energy = b.rhoT;
   const double rhoT_max = b.rhoT_max;
-  stats_.T_min = lo.v;
   // The implicit step is positive up to the solver's tolerance; anything below that is a failure.
   if (!(lo_energy.v >= -1e-6 * rhoT_max)) {
     char buf[320];

@@ -169,7 +169,6 @@ struct TemperatureLedger {
 // What the last step saw, for the log and the tests.
 struct GranularStepStats {
   double rho_min = 0, rho_max = 0;             // of the candidate [kg/m^3]
-  double T_min = 0;                            // of the candidate before the floor [m^2/s^2]
   int worst_iterations = 0;                    // of the step's solves
   bool converged = true;
   double outflow = 0;                          // mass leaving through the outlet this step [kg]
