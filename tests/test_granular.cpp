@@ -78,7 +78,7 @@ TEST_CASE("granular.cooling_follows_the_exact_temperature_at_second_order") {
     CHECK(order1 < 2.1);
     CHECK(order2 > 1.9);
     CHECK(order2 < 2.1);
-    CHECK(err[2] < (c.sets.empty() ? 3e-5 : 2.5e-3));  // measured 2.2e-5 (Haff), 2.1e-3 (dense)
+    CHECK(err[2] < (c.sets.empty() ? 1.5e-5 : 2.5e-3));  // measured 8.9e-6 (Haff), 1.6e-3 (dense)
   }
 }
 
@@ -227,9 +227,9 @@ TEST_CASE("granular.settled_column_matches_the_hydrostatic_ode") {
   }
   MESSAGE("surface at " << zs << " m; worst relative density deviation from the ODE " << worst << " over " << compared << " cells");
   CHECK(compared > 20);
-  CHECK(worst < 1e-3);  // measured 1.5e-4, 5.4e-4, 1.4e-4 at 20, 40, 80 cells: set by the partly filled surface cell
+  CHECK(worst < 1e-3);  // measured 5.5e-4 here (40 cells; 1.5e-4 and 1.4e-4 at 20 and 80 before 2026-12-25): set by the partly filled surface cell
   // At rest: the kinetic energy below 1e-6 of M g H (measured 1.0e-7 J/m, mostly in the surface cell).
-  CHECK(r.results.at("kinetic_energy") < 1e-6 * r.results.at("mass") * 9.81 * 0.075);  // measured 1.5e-4, 5.4e-4, 1.4e-4 at 20, 40, 80 cells: set by the partly filled surface cell
+  CHECK(r.results.at("kinetic_energy") < 1e-6 * r.results.at("mass") * 9.81 * 0.075);
   CHECK(p.rho[0] > m.rho_co + 50);  // compacted at the bottom (the ODE is not trivially met)
 }
 
@@ -353,7 +353,7 @@ TEST_CASE("granular.explicit_dissipation_fails_when_eps_dt_exceeds_one_where_imp
   const Ran good = run("cooling.toml", im, "diss_implicit");
   REQUIRE(good.outcome.code == 0);
   CHECK(good.results.at("T_mean") > 0.0);
-  CHECK(std::fabs(good.results.at("cooling_error_relative")) < 0.2);  // 10 steps over a 346-fold decay: 13 % off
+  CHECK(std::fabs(good.results.at("cooling_error_relative")) < 0.06);  // 10 steps over a 346-fold decay: 3.4 % off
   // Far past it, eps dt = 105 at the start: positive and cooling fast, though too warm (the step
   // takes eps at the cell's exact mid-step temperature: it cannot follow a 2800-fold fall in one).
   const Ran far = run("cooling.toml", {"granular.T0=1.0", "time.dt=0.15", "time.t_end=1.5"}, "diss_far");
@@ -414,7 +414,7 @@ TEST_CASE("granular.silo_drains_through_its_outlet") {
   REQUIRE(r.outcome.code == 0);
   CHECK(std::fabs(r.results.at("mass_change_relative")) < 1e-13);  // (what left is counted)
   CHECK(r.results.at("mass_out") > 0.05 * r.initial.at("mass"));
-  // Beverloo's scale rho_b sqrt(g) D^1.5 (2-D): the constant is of order one (1.0 on the bench).
+  // Beverloo's scale rho_b sqrt(g) D^1.5 (2-D): the constant is of order one (measured 0.97 here).
   const double C = r.results.at("discharge_rate") / (1300.0 * std::sqrt(9.81) * std::pow(r.results.at("outlet_width"), 1.5));
   MESSAGE("silo 20 x 40: W = " << r.results.at("discharge_rate") << " kg/(s m), C = " << C);
   CHECK(C > 0.5);
