@@ -117,7 +117,7 @@ Schema mill_schema() {
   s.choice("mill.bead_transport", "van_leer", {"upwind", "minmod", "van_leer"},
            "the reconstruction of the beads' momentum on the faces that carry it: upwind (first order), or minmod or "
            "van_leer (second order, limited), which take less kinetic energy where the velocity varies (the disks' rims: the "
-           "closed mill's energy balance leaves 3.5 % open with van_leer, 6.0 % with upwind)");
+           "closed mill's energy balance leaves 5.5 % open with van_leer, 7.9 % with upwind; docs/mill.md)");
   s.real("mill.solver_tol", 1e-9, "1", "relative residual of the multigrid solves").range(1e-15, 1e-3);
   return s;
 }
