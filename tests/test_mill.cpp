@@ -1207,13 +1207,16 @@ TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   CHECK(std::fabs(r.results.at("buoyancy_work")) < 0.005 * r.results.at("work"));
   // The displaced volume alone at the same speed left its books 34.5 % off before the fix (the
   // liquid it displaces driven by nothing that moves the beads with it, it seemed); after it they
-  // close as the seed's equations' do (measured 0.13 % beyond the booked losses over 0.1-0.2 s).
+  // close as the seed's equations' do: they lose, beyond the booked losses, less than 1.2 % (measured
+  // 0.91 % over 0.08-0.16 s; 0.13 % before the bulk heating's change of 2026-12-25). Left out of the
+  // books, the displaced volume's work (about 2 % of the shaft's) would make them negative.
   const slurry::test::Ran a = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.displaced_volume=true", "time.t_end=0.16",
                                         "output.interval=0"}, "displaced_alone");
   REQUIRE(a.outcome.code == 0);
   MESSAGE("3000 rpm with the displaced volume alone: beyond the booked losses "
           << a.results.at("energy_balance_beyond_booked_losses_second_half") << ", balance " << a.results.at("energy_balance_second_half"));
-  CHECK(std::fabs(a.results.at("energy_balance_beyond_booked_losses_second_half")) < 0.01);
+  CHECK(a.results.at("energy_balance_beyond_booked_losses_second_half") > 0.0);
+  CHECK(a.results.at("energy_balance_beyond_booked_losses_second_half") < 0.012);
   // With the displaced volume as well the liquid rises where the beads press down (measured over
   // 0.2 s before the screen's fix: the buoyancy's work -0.12 % of the shaft's, 3564 W, the books
   // 0.33 % open beyond the booked losses).
@@ -1232,12 +1235,14 @@ TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   CHECK(std::fabs(d.results.at("suspension_volume_unbooked_relative")) < 1e-12);
   CHECK(std::fabs(d.results.at("bead_mass_change_relative")) < 1e-12);
   // The energy books close with the displaced volume's work among the sources, as well as without
-  // the option (measured over 0.08-0.16 s: 0.22 % open beyond the booked losses, the work 1.98 % of
-  // the shaft's; left out of the books, the balance would be 1.8 % off).
+  // the option (measured over 0.08-0.16 s: 0.80 % open beyond the booked losses, the work 2.01 % of
+  // the shaft's; 0.22 % and 1.98 % before the bulk heating's change of 2026-12-25): the books lose,
+  // and left out of them the work would make them -1.2 % (they would have made energy).
   const double beyond = d.results.at("energy_balance_beyond_booked_losses_second_half");
   const double share = d.results.at("displacement_work_second_half");
   MESSAGE("energy balance beyond the booked losses " << beyond << ", the displaced volume's work " << share << " of the shaft's");
-  CHECK(std::fabs(beyond) < 0.01);
+  CHECK(beyond > 0.0);
+  CHECK(beyond < 0.012);
   CHECK(share > 0.015);
 }
 
