@@ -26,7 +26,14 @@ for n in $grids; do
   ns=$(echo "$step * 1000000 / $cells" | bc -l)
   threads=$(grep -m1 -o '[0-9]* threads' "$dir.log" | tr -dc 0-9)
   worst=$(awk -F, '$1=="worst_solve_iterations"{print $2}' "$dir/summary.csv")
-  echo "$n,$cells,$steps,$step,$(printf '%.1f' "$ns"),$(ms 'granular: pressure correction'),$(ms 'granular: predictor'),$(ms 'granular: temperature'),$worst,$threads,$machine" >> "$csv"
+  pressure=$(ms 'granular: pressure correction') predictor=$(ms 'granular: predictor') temperature=$(ms 'granular: temperature')
+  # The step's region holds the three solves' regions: a step shorter than their sum times only a
+  # part of it (as "granular: step" did from 2026-12-18 to 12-25, around the predictor alone).
+  if awk -v s="$step" -v a="$pressure" -v b="$predictor" -v c="$temperature" 'BEGIN {exit !(s < a + b + c)}'; then
+    echo "run_granular_cost.sh: the step's region ($step ms) is shorter than its solves' ($pressure + $predictor + $temperature ms): it does not time the whole step" >&2
+    exit 1
+  fi
+  echo "$n,$cells,$steps,$step,$(printf '%.1f' "$ns"),$pressure,$predictor,$temperature,$worst,$threads,$machine" >> "$csv"
   echo "granular cost: $n^2: $step ms/step, $(printf '%.1f' "$ns") ns per cell-step"
 done
 /usr/bin/python3 bench/plot_granular_cost.py "$csv" "$out/granular_cost.png"

@@ -402,12 +402,15 @@ void GranularStepper::track(const SolveStats& st) {
 }
 
 void GranularStepper::step(double dt) {
+  // The whole step (bench/run_granular_cost.sh reads it); a coupled model calls the two halves
+  // itself, each with its own region.
+  const profile::Scope scope("granular: step");
   predict_momentum(dt);
   finish(dt);
 }
 
 void GranularStepper::predict_momentum(double dt) {
-  const profile::Scope scope("granular: step");
+  const profile::Scope scope("granular: momentum prediction");
   problem_.clear();
   stats_ = GranularStepStats{};
   fill_state_ghosts(field("rho"), field("T"), vel_);
@@ -417,6 +420,7 @@ void GranularStepper::predict_momentum(double dt) {
 }
 
 void GranularStepper::finish(double dt) {
+  const profile::Scope scope("granular: correction and temperature");
   const Grid g = s_.grid();
   impose_solid(vstar_);
   for (int c = 0; c < nc_; ++c)
