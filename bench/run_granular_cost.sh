@@ -20,15 +20,23 @@ for n in $grids; do
     --set grid.hi=[0.1,0.1] --set granular.fill_hi=[0.04,0.08] --set boundary.x_hi.type=free_slip \
     --set 'granular.coulomb_walls=["y_lo"]' --set time.t_end=1.0 --set time.max_steps="$steps" --set output.interval=0 \
     > "$dir.log" 2>&1
-  ms() { grep -m1 "$1" "$dir.log" | sed 's/.* \([0-9.]*\) ms\/step/\1/'; }
+  # A region's ms per step from the profile the log lists; a region missing from it stops the bench.
+  ms() {
+    local v
+    v=$(grep -m1 "$1" "$dir.log" | sed 's/.* \([0-9.]*\) ms\/step/\1/')
+    [ -n "$v" ] || { echo "run_granular_cost.sh: no profile region '$1' in $dir.log" >&2; return 1; }
+    echo "$v"
+  }
   step=$(ms "granular: step ")
   cells=$((n * n))
   ns=$(echo "$step * 1000000 / $cells" | bc -l)
   threads=$(grep -m1 -o '[0-9]* threads' "$dir.log" | tr -dc 0-9)
   worst=$(awk -F, '$1=="worst_solve_iterations"{print $2}' "$dir/summary.csv")
-  pressure=$(ms 'granular: pressure correction') predictor=$(ms 'granular: predictor') temperature=$(ms 'granular: temperature')
+  pressure=$(ms 'granular: pressure correction')
+  predictor=$(ms 'granular: predictor')
+  temperature=$(ms 'granular: temperature')
   # The step's region holds the three solves' regions: a step shorter than their sum times only a
-  # part of it (as "granular: step" did from 2026-12-18 to 12-25, around the predictor alone).
+  # part of it (as "granular: step" did from 2026-12-18 to 12-25, around the momentum's prediction).
   if awk -v s="$step" -v a="$pressure" -v b="$predictor" -v c="$temperature" 'BEGIN {exit !(s < a + b + c)}'; then
     echo "run_granular_cost.sh: the step's region ($step ms) is shorter than its solves' ($pressure + $predictor + $temperature ms): it does not time the whole step" >&2
     exit 1

@@ -437,7 +437,7 @@ TEST_CASE("granular.three_dimensional_cooling_and_shear") {
                      "boundary.z_lo.type=periodic", "boundary.z_hi.type=periodic", "time.dt=5e-4"},
                     "cooling3d");
   REQUIRE(r.outcome.code == 0);
-  CHECK(std::fabs(r.results.at("cooling_error_relative")) < 3e-5);
+  CHECK(std::fabs(r.results.at("cooling_error_relative")) < 1.5e-5);  // measured 8.9e-6, the 2-D finest's
   // And simple shear across z (walls on the z faces moving in y, from rest): z faces, z solves and
   // the v component carry it.
   const Ran s = run("shear_cell.toml",

@@ -1209,7 +1209,8 @@ TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   // liquid it displaces driven by nothing that moves the beads with it, it seemed); after it they
   // close as the seed's equations' do: they lose, beyond the booked losses, less than 1.2 % (measured
   // 0.91 % over 0.08-0.16 s; 0.13 % before the bulk heating's change of 2026-12-25). Left out of the
-  // books, the displaced volume's work (about 2 % of the shaft's) would make them negative.
+  // books, the displaced volume's work (2.6 % of the shaft's in the options table's 0.2 s run; not
+  // measured in this one) would make them negative (inferred, not run).
   const slurry::test::Ran a = run_mill({"mill.rpm=3000", "mill.throughput=60", "mill.displaced_volume=true", "time.t_end=0.16",
                                         "output.interval=0"}, "displaced_alone");
   REQUIRE(a.outcome.code == 0);
@@ -1228,7 +1229,8 @@ TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   CHECK(std::fabs(d.results.at("buoyancy_work")) < 0.005 * d.results.at("work"));
   // The divergence of the liquid's faces moved liquid across the surface, where beads crossed it,
   // and the books took it in: the suspension's volume still closes to round-off. (Left out of the
-  // books, the unbooked part would be its size: 6.4e-6 m^3, 0.6 % of the volume.)
+  // books, the unbooked part would be its size: 4.5e-6 m^3, 0.4 % of the volume; 6.4e-6 m^3 through
+  // the plain screen.)
   MESSAGE("displaced liquid " << d.results.at("suspension_volume_displaced") << " m^3, unbooked relative "
                               << d.results.at("suspension_volume_unbooked_relative"));
   CHECK(std::fabs(d.results.at("suspension_volume_displaced")) > 1e-7);
@@ -1236,8 +1238,9 @@ TEST_CASE("mill.buoyancy_runaway_rule_and_the_former_runaways_books") {
   CHECK(std::fabs(d.results.at("bead_mass_change_relative")) < 1e-12);
   // The energy books close with the displaced volume's work among the sources, as well as without
   // the option (measured over 0.08-0.16 s: 0.80 % open beyond the booked losses, the work 2.01 % of
-  // the shaft's; 0.22 % and 1.98 % before the bulk heating's change of 2026-12-25): the books lose,
-  // and left out of them the work would make them -1.2 % (they would have made energy).
+  // the shaft's; 0.11 % and 2.00 % before the bulk heating's change of 2026-12-25, 0.22 % and 1.98 %
+  // through the plain screen): the books lose, and left out of them the work would make them about
+  // -1.2 % (inferred: 0.80 - 2.01 %), energy made.
   const double beyond = d.results.at("energy_balance_beyond_booked_losses_second_half");
   const double share = d.results.at("displacement_work_second_half");
   MESSAGE("energy balance beyond the booked losses " << beyond << ", the displaced volume's work " << share << " of the shaft's");
