@@ -382,7 +382,7 @@ class GranularModel final : public Model {
       for (double x : s) p << "," << x / vol;
       p << "\n";
     }
-    write_text_atomic(dir + "/profile.csv", p.str());
+    write_text_atomic(dir + "/profile_y.csv", p.str());
     // And over x (r), averaged over y and z, with the swirl where there is one.
     const ConstView w = store_.has("w") ? store_["w"].cview() : ConstView{};
     std::ostringstream px;

@@ -5,7 +5,8 @@
 // set-up allows it to check: homogeneous cooling against the exact T(t), the friction and
 // temperature of steady simple shear against the derived ones, mass conservation, the bounds
 // of rho and T, the discharge through an outlet (the silo), and writes granular.csv (a time
-// series) and profile.csv (the x-averaged rho, P, T, u over y) at the end.
+// series), profile_y.csv (rho, P, T, u, v over y, averaged over x) and profile_x.csv (over x) at
+// the end. (Not profile.csv: that is --profile's timing table, which the y profile overwrote.)
 
 #include <memory>
 

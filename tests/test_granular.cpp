@@ -33,7 +33,7 @@ struct Profile {
   std::vector<double> y, rho, P, T;
 };
 Profile read_profile(const std::string& dir) {
-  std::ifstream in(dir + "/profile.csv");
+  std::ifstream in(dir + "/profile_y.csv");
   Profile p;
   std::string line;
   std::getline(in, line);

@@ -31,6 +31,13 @@ steps=$(awk -F, '$1 == "steps" {print $2}' "$WORK/prof/summary.csv")
 calls=$(awk -F, '$1 == "\"ns: step\"" {print $2}' "$WORK/prof/profile.csv")
 [ -n "$steps" ] && [ "$calls" = "$steps" ] && echo "ok: ns: step profiled once per step ($calls)" ||
   { echo "FAIL: ns: step profiled $calls times in $steps steps"; failures=$((failures+1)); }
+# A scene that writes profiles of its own keeps them apart from the timing table (the granular
+# scenes' y profile was written as profile.csv over it until 2026-12-25).
+expect 0 "a granular run with --profile" -- "$SLURRY" run "$SRC/scenes/column.toml" --out "$WORK/gprof" \
+  --set time.t_end=0.01 --set output.interval=0 --profile
+grep_in "$WORK/gprof/profile.csv" "^name,calls,seconds,seconds_per_step$" "the granular run's profile.csv is the timing table"
+grep_in "$WORK/gprof/profile.csv" "granular: step" "it times the granular step"
+grep_in "$WORK/gprof/profile_y.csv" "^y,rho,P,T,u,v$" "its y profile is profile_y.csv"
 
 PY=/usr/bin/python3
 if ! $PY -c "import h5py, numpy" 2>/dev/null; then
